@@ -138,10 +138,11 @@ pub fn closed_fingers_clear(
     );
     percept.blocks.iter().all(|b| {
         let top = hazard_top_mm(b, lifted);
+        let foot = Footprint::of(b);
         top <= 0.5
             || pts.iter().all(|p| {
-                distance_to_footprint_mm(b, p.at.x, p.at.y) > p.radius_mm
-                    || p.at.z - p.radius_mm > top + CLOSED_FINGER_MARGIN_MM
+                p.at.z - p.radius_mm > top + CLOSED_FINGER_MARGIN_MM
+                    || foot.clears(&p.at, p.radius_mm)
             })
     })
 }
@@ -225,14 +226,35 @@ pub fn arm_points(
     pts
 }
 
-/// Horizontal distance from a point to the square footprint of a block, mm (0 inside).
-fn distance_to_footprint_mm(b: &SeenBlock, x_mm: f64, y_mm: f64) -> f64 {
-    let (s, c) = b.yaw_rad.sin_cos();
-    let (dx, dy) = (x_mm - b.x_mm, y_mm - b.y_mm);
-    let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
-    (u.abs() - BLOCK_HALF_MM)
-        .max(0.0)
-        .hypot((v.abs() - BLOCK_HALF_MM).max(0.0))
+/// A block's square footprint, with its turn worked out once for the many points tested
+/// against it.
+struct Footprint {
+    x_mm: f64,
+    y_mm: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl Footprint {
+    fn of(b: &SeenBlock) -> Footprint {
+        let (sin, cos) = b.yaw_rad.sin_cos();
+        Footprint {
+            x_mm: b.x_mm,
+            y_mm: b.y_mm,
+            sin,
+            cos,
+        }
+    }
+
+    /// Whether a point is more than `radius_mm` away from the footprint horizontally
+    /// (squared distances: this is the planner's innermost test).
+    fn clears(&self, at: &Vector3<f64>, radius_mm: f64) -> bool {
+        let (dx, dy) = (at.x - self.x_mm, at.y - self.y_mm);
+        let u = (self.cos * dx + self.sin * dy).abs() - BLOCK_HALF_MM;
+        let v = (-self.sin * dx + self.cos * dy).abs() - BLOCK_HALF_MM;
+        let (u, v) = (u.max(0.0), v.max(0.0));
+        u * u + v * v > radius_mm * radius_mm
+    }
 }
 
 /// How high block `b` stands in the arm's way, mm: its top, or for the block being picked
@@ -245,10 +267,10 @@ fn hazard_top_mm(b: &SeenBlock, lifted: &dyn Fn(&SeenBlock) -> bool) -> f64 {
     }
 }
 
-/// Whether a point is clear of a block whose top is (taken to be) at `top_z_mm`.
-fn clear_of(p: &ArmPoint, b: &SeenBlock, top_z_mm: f64) -> bool {
-    distance_to_footprint_mm(b, p.at.x, p.at.y) > p.radius_mm
-        || p.at.z - p.radius_mm > top_z_mm + HAZARD_MARGIN_MM
+/// Whether a point is clear of a block whose top is (taken to be) at `top_z_mm`: above it
+/// (tested first, being the cheaper and the usual case) or beside it.
+fn clear_of(p: &ArmPoint, foot: &Footprint, top_z_mm: f64) -> bool {
+    p.at.z - p.radius_mm > top_z_mm + HAZARD_MARGIN_MM || foot.clears(&p.at, p.radius_mm)
 }
 
 /// Whether the arm at `q` is clear of every block seen. A block `lifted` accepts (the one
@@ -265,11 +287,12 @@ pub fn pose_is_clear(
     // Nothing of the arm out on the board may dip into it (the base column stands on it).
     let above_board = pts
         .iter()
-        .all(|p| p.at.x.hypot(p.at.y) < 45.0 || p.at.z - p.radius_mm > BOARD_MARGIN_MM);
+        .all(|p| p.at.z - p.radius_mm > BOARD_MARGIN_MM || p.at.xy().norm_squared() < 45.0 * 45.0);
     above_board
         && percept.blocks.iter().all(|b| {
             let top = hazard_top_mm(b, lifted);
-            top <= 0.5 || pts.iter().all(|p| clear_of(p, b, top))
+            let foot = Footprint::of(b);
+            top <= 0.5 || pts.iter().all(|p| clear_of(p, &foot, top))
         })
 }
 

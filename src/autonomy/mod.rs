@@ -17,6 +17,7 @@ pub mod scene;
 pub mod state;
 pub mod tasks;
 pub mod teach;
+pub mod way;
 
 pub use config::AutonomyConfig;
 pub use runner::{RunCounts, RunStatus, TaskRun, TickIn, TickOut};

@@ -120,6 +120,11 @@ fn tool_rotation(kin: &crate::kinematics::Kinematics, q: &JointVector) -> nalgeb
 /// arm standing up hides from the camera above, is in view.
 const LEANING_LOOKS_DEG: [f64; 2] = [-60.0, 60.0];
 
+/// Whether `s` is the block `b` as seen before (same colour, within 5 mm).
+fn is_same_block(s: &SeenBlock, b: &SeenBlock) -> bool {
+    s.color == b.color && s.distance_xy(b.x_mm, b.y_mm) < 5.0
+}
+
 /// The blocks of look `now`, and those of look `before` that `now` does not show (hidden by
 /// the arm from where it looked): nothing moved between the two.
 fn merge_looks(now: Percept, before: &Percept) -> Percept {
@@ -139,6 +144,9 @@ fn merge_looks(now: Percept, before: &Percept) -> Percept {
     }
 }
 
+/// A relay for a place wanting the gripper pointing down goes this near the base, mm, where
+/// pointing down reaches the board (the line task's reach, less a margin for the wrist).
+const RELAY_POINT_DOWN_MAX_R_MM: f64 = 160.0;
 /// Settling tolerance at the end of a motion, radians (a little over one AX-12A tick).
 const SETTLE_RAD: f64 = 0.006;
 /// How far from the yaw its place wants a block may land, radians (12 deg: the line's
@@ -178,6 +186,8 @@ pub struct TaskRun {
     percept: Option<Percept>,
     look_asked_s: Option<f64>,
     attempts_on_block: u32,
+    /// Blocks moved aside in a row to clear the way for the task's next move.
+    clearings: u32,
     counts: RunCounts,
     log: Vec<Transition>,
     reason: Option<String>,
@@ -223,6 +233,7 @@ impl TaskRun {
             percept: None,
             look_asked_s: None,
             attempts_on_block: 0,
+            clearings: 0,
             counts: RunCounts::default(),
             log: Vec::new(),
             reason: None,
@@ -530,6 +541,23 @@ impl TaskRun {
                     return Err(format!("the camera failed: {e}"));
                 }
                 if let Some(p) = percept {
+                    if std::env::var("DBG_PERCEPT").is_ok() {
+                        eprintln!(
+                            "DBG look at {now:.2}: {}",
+                            p.blocks
+                                .iter()
+                                .map(|b| format!(
+                                    "{:?}({:.1},{:.1},L{},yaw {:.1})",
+                                    b.color,
+                                    b.x_mm,
+                                    b.y_mm,
+                                    b.level,
+                                    b.yaw_rad.to_degrees()
+                                ))
+                                .collect::<Vec<_>>()
+                                .join(" ")
+                        );
+                    }
                     let p = match self.earlier_look.take() {
                         Some(before) => merge_looks(p, &before),
                         None => p,
@@ -568,8 +596,15 @@ impl TaskRun {
                     Ok(Some(mv)) => match self
                         .plan_move(&mv)
                         .or_else(|e| self.relay(&mv, &percept).ok_or(e))
+                        .map(|plan| (plan, false))
+                        .or_else(|e| self.clear_the_way(&mv, &percept, e).map(|p| (p, true)))
                     {
-                        Ok(plan) => {
+                        Ok((plan, clearing)) => {
+                            if clearing {
+                                self.clearings += 1;
+                            } else {
+                                self.clearings = 0;
+                            }
                             self.extra_looks = 0;
                             self.look_now_rad = self.look_rad;
                             let same_block = self
@@ -799,6 +834,12 @@ impl TaskRun {
 
     /// Grasp and release accesses for a move, and whether transit must go high.
     fn plan_move(&self, mv: &Move) -> Result<Plan, PlanError> {
+        self.plan_move_seeing(mv, self.percept.as_ref())
+    }
+
+    /// [`Self::plan_move`] with the board as `seen` (a relay plans its second move on the
+    /// board as the first will leave it).
+    fn plan_move_seeing(&self, mv: &Move, seen: Option<&Percept>) -> Result<Plan, PlanError> {
         let ap = &self.cfg.approach;
         // Approach heights from the preferred one down, 10 mm at a time; each side cuts them
         // at its own minimum.
@@ -859,9 +900,9 @@ impl TaskRun {
                         let at_grasp =
                             (planner.kin.forward(q).z_mm - (pick_tip.z + grasp_above_mm)).abs()
                                 < 0.5;
-                        self.clear_at(q, false, &lifted)
+                        Self::clear_in(planner, seen, q, false, &lifted)
                             && (!at_grasp
-                                || self.percept.as_ref().is_none_or(|p| {
+                                || seen.is_none_or(|p| {
                                     super::clearance::closed_fingers_clear(
                                         &planner.kin,
                                         q,
@@ -875,6 +916,11 @@ impl TaskRun {
                 ) {
                     Ok(a) => a,
                     Err(e) => {
+                        if std::env::var("DBG_PICK").is_ok() {
+                            eprintln!(
+                                "DBG pick {block_name} place pitch {place_pitch} above {grasp_above_mm}: {e}"
+                            );
+                        }
                         closest.get_or_insert(e);
                         continue;
                     }
@@ -899,7 +945,7 @@ impl TaskRun {
                         &|_| place_min,
                         &roll_of,
                         &|q| {
-                            self.clear_at_holding(q, &b, &|s| {
+                            Self::clear_holding_in(planner, seen, q, &b, &|s| {
                                 s.distance_xy(p.x_mm, p.y_mm) < BLOCK_MM * 0.6
                             })
                         },
@@ -954,51 +1000,51 @@ impl TaskRun {
         }))
     }
 
-    /// Whether the arm at `q` stays off the blocks last seen (those `lowered` accepts count
+    /// Whether the arm at `q` stays off the blocks `seen` (those `lowered` accepts count
     /// only below their bottom: the block being picked, the stack being built on).
-    fn clear_at(
-        &self,
+    fn clear_in(
+        planner: &Planner,
+        seen: Option<&Percept>,
         q: &JointVector,
         holding: bool,
         lowered: &dyn Fn(&SeenBlock) -> bool,
     ) -> bool {
-        self.percept.as_ref().is_none_or(|p| {
+        seen.is_none_or(|p| {
             super::clearance::pose_is_clear(
-                &self.planner.kin,
+                &planner.kin,
                 q,
                 p,
-                self.planner.finger_past_tip_mm,
+                planner.finger_past_tip_mm,
                 holding,
                 lowered,
             )
         })
     }
 
-    /// Like [`Self::clear_at`] while holding `held`: the block in the hand is no longer where
+    /// Like [`Self::clear_in`] while holding `held`: the block in the hand is no longer where
     /// it was seen.
-    fn clear_at_holding(
-        &self,
+    fn clear_holding_in(
+        planner: &Planner,
+        seen: Option<&Percept>,
         q: &JointVector,
         held: &SeenBlock,
         lowered: &dyn Fn(&SeenBlock) -> bool,
     ) -> bool {
-        self.percept.as_ref().is_none_or(|p| {
+        seen.is_none_or(|p| {
             let rest = Percept {
                 time_s: p.time_s,
                 blocks: p
                     .blocks
                     .iter()
-                    .filter(|s| {
-                        !(s.color == held.color && s.distance_xy(held.x_mm, held.y_mm) < 5.0)
-                    })
+                    .filter(|s| !is_same_block(s, held))
                     .copied()
                     .collect(),
             };
             super::clearance::pose_is_clear(
-                &self.planner.kin,
+                &planner.kin,
                 q,
                 &rest,
-                self.planner.finger_past_tip_mm,
+                planner.finger_past_tip_mm,
                 true,
                 lowered,
             )
@@ -1010,6 +1056,9 @@ impl TaskRun {
     /// it down first where it can be picked up again the way the place needs.
     fn relay(&self, mv: &Move, percept: &Percept) -> Option<Plan> {
         let b = mv.pick;
+        // A place wanting the gripper pointing down needs the relay within pointing-down
+        // reach of the board: those spots come first, each group nearest the block first.
+        let down_first = mv.place.pitches_deg.first() == Some(&90);
         let mut r = 100.0;
         let mut candidates = Vec::new();
         while r <= 285.0 {
@@ -1023,13 +1072,14 @@ impl TaskRun {
                 {
                     continue;
                 }
-                candidates.push((b.distance_xy(x, y), x, y));
+                let out_of_band = down_first && r > RELAY_POINT_DOWN_MAX_R_MM;
+                candidates.push((out_of_band, b.distance_xy(x, y), x, y));
             }
             r += 15.0;
         }
-        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+        candidates.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
         let azimuth = |x: f64, y: f64| y.atan2(x);
-        candidates.into_iter().take(80).find_map(|(_, x, y)| {
+        candidates.into_iter().take(80).find_map(|(_, _, x, y)| {
             // Tilted, the fingers close across the arm's plane: a block that must land at a
             // yaw relative to its place's azimuth is put down at the same yaw relative to
             // the relay's, so that the same tilted pick works there.
@@ -1054,24 +1104,103 @@ impl TaskRun {
                 )
                 .to_lowercase(),
             };
-            let plan = self.plan_move(&first).ok()?;
+            let plan = match self.plan_move_seeing(&first, Some(percept)) {
+                Ok(p) => p,
+                Err(e) => {
+                    if std::env::var("DBG_RELAY").is_ok() {
+                        eprintln!("DBG first leg to ({x:.0},{y:.0}): {e}");
+                    }
+                    return None;
+                }
+            };
             // The yaw it lands with at the relay: it keeps its yaw relative to the fingers.
             let kin = &self.planner.kin;
             let offset = grip_offset_rad(kin, &b, &plan.pick);
-            let landed_yaw = closing_yaw(kin, &plan.place.at_rad) + offset;
+            let relayed = SeenBlock {
+                x_mm: x,
+                y_mm: y,
+                top_z_mm: BLOCK_MM,
+                level: 1,
+                yaw_rad: closing_yaw(kin, &plan.place.at_rad) + offset,
+                ..b
+            };
+            // The second move is planned on the board as the first leaves it: the block at
+            // the relay spot, no longer where it was.
+            let mut after = percept.clone();
+            after.blocks.retain(|s| !is_same_block(s, &b));
+            after.blocks.push(relayed);
             let then = Move {
-                pick: SeenBlock {
-                    x_mm: x,
-                    y_mm: y,
-                    top_z_mm: BLOCK_MM,
-                    level: 1,
-                    yaw_rad: landed_yaw,
-                    ..b
-                },
+                pick: relayed,
                 ..mv.clone()
             };
-            self.plan_move(&then).ok().map(|_| plan)
+            match self.plan_move_seeing(&then, Some(&after)) {
+                Ok(_) => Some(plan),
+                Err(e) => {
+                    if std::env::var("DBG_RELAY").is_ok() {
+                        eprintln!(
+                            "DBG second leg from ({x:.0},{y:.0}) pitch {:.0}: {e}",
+                            plan.pick.at.pitch_rad.to_degrees()
+                        );
+                    }
+                    None
+                }
+            }
         })
+    }
+
+    /// When every way to a block or its place runs the arm into other blocks: a move that
+    /// puts the tallest block in the way aside (out of the corridors to both), or `e` again.
+    fn clear_the_way(&self, mv: &Move, percept: &Percept, e: PlanError) -> Result<Plan, PlanError> {
+        let PlanError::Blocked { what } = &e else {
+            return Err(e);
+        };
+        if self.clearings >= super::way::MAX_CLEARINGS_PER_BLOCK {
+            return Err(e);
+        }
+        let (pick, place) = ((mv.pick.x_mm, mv.pick.y_mm), (mv.place.x_mm, mv.place.y_mm));
+        let target = if what.starts_with("the place") {
+            place
+        } else {
+            pick
+        };
+        let in_a_way = |x: f64, y: f64| {
+            super::way::in_corridor(x, y, pick.0, pick.1)
+                || super::way::in_corridor(x, y, place.0, place.1)
+        };
+        for blocker in super::way::blockers(percept, target.0, target.1) {
+            if is_same_block(&blocker, &mv.pick) {
+                continue;
+            }
+            // Out of the way and off the goal, nearest the blocker first; a block that can
+            // only be picked up tilted may need a spot farther out, where that pitch reaches.
+            let spots = super::scene::free_spots(
+                percept,
+                (blocker.x_mm, blocker.y_mm),
+                super::way::ASIDE_BAND_MM,
+                BLOCK_MM * 1.9,
+                &[pick, place],
+                |x, y| self.logic.reserved(x, y) || in_a_way(x, y),
+            );
+            for spot in spots.into_iter().take(super::way::ASIDE_SPOTS_TRIED) {
+                let aside = Move {
+                    pick: blocker,
+                    place: super::tasks::PlaceTarget {
+                        x_mm: spot.0,
+                        y_mm: spot.1,
+                        support_z_mm: 0.0,
+                        yaw_rad: None,
+                        yaw_must_match: false,
+                        pitches_deg: vec![90, 85, 80],
+                    },
+                    purpose: format!("{:?} aside: it stands in the way to {what}", blocker.color)
+                        .to_lowercase(),
+                };
+                if let Ok(plan) = self.plan_move_seeing(&aside, Some(percept)) {
+                    return Ok(plan);
+                }
+            }
+        }
+        Err(e)
     }
 
     /// Until the next look, the block just released is taken to stand where it was put (so
@@ -1081,8 +1210,7 @@ impl TaskRun {
             return;
         };
         let b = plan.mv.pick;
-        p.blocks
-            .retain(|s| !(s.color == b.color && s.distance_xy(b.x_mm, b.y_mm) < 5.0));
+        p.blocks.retain(|s| !is_same_block(s, &b));
         let t = &plan.mv.place;
         p.blocks.push(SeenBlock {
             x_mm: t.x_mm,

@@ -140,7 +140,21 @@ pub fn free_spot(
     reserved: &[(f64, f64)],
     avoid: impl Fn(f64, f64) -> bool,
 ) -> Option<(f64, f64)> {
-    let mut best: Option<((f64, f64), f64)> = None;
+    free_spots(percept, near, radius_mm, clearance_mm, reserved, avoid)
+        .into_iter()
+        .next()
+}
+
+/// Every free spot of [`free_spot`]'s ring of candidates, nearest to `near` first.
+pub fn free_spots(
+    percept: &Percept,
+    near: (f64, f64),
+    radius_mm: (f64, f64),
+    clearance_mm: f64,
+    reserved: &[(f64, f64)],
+    avoid: impl Fn(f64, f64) -> bool,
+) -> Vec<(f64, f64)> {
+    let mut found: Vec<((f64, f64), f64)> = Vec::new();
     let mut r = radius_mm.0;
     while r <= radius_mm.1 + 1e-9 {
         let n = ((2.0 * std::f64::consts::PI * r) / 20.0).ceil().max(8.0) as usize;
@@ -152,14 +166,13 @@ pub fn free_spot(
             if seam || avoid(x, y) || !percept.is_free(x, y, clearance_mm, reserved) {
                 continue;
             }
-            let d = (x - near.0).hypot(y - near.1);
-            if best.is_none_or(|(_, bd)| d < bd) {
-                best = Some(((x, y), d));
-            }
+            found.push(((x, y), (x - near.0).hypot(y - near.1)));
         }
         r += 15.0;
     }
-    best.map(|(p, _)| p)
+    // Stable: of equally near spots the first found (the innermost ring) comes first.
+    found.sort_by(|a, b| a.1.total_cmp(&b.1));
+    found.into_iter().map(|(p, _)| p).collect()
 }
 
 #[cfg(test)]
