@@ -52,6 +52,22 @@ pub struct GraspConfig {
     pub settle_s: f64,
     /// Grasps tried on one block.
     pub max_attempts: u32,
+    /// An arm joint's load (fraction of its maximum torque) above which a descent has
+    /// touched something: the arm stops there, backs off and grasps or lets go (an older
+    /// file without it gets the shipped value).
+    #[serde(default = "default_contact_load")]
+    pub contact_load: f64,
+    /// How far the tool backs off up its descent line after touching, mm.
+    #[serde(default = "default_contact_backoff_mm")]
+    pub contact_backoff_mm: f64,
+}
+
+fn default_contact_load() -> f64 {
+    0.7
+}
+
+fn default_contact_backoff_mm() -> f64 {
+    4.0
 }
 
 /// Release checks.
@@ -139,6 +155,7 @@ impl AutonomyConfig {
             ("approach.pre_grasp_mm", self.approach.pre_grasp_mm),
             ("approach.min_pre_mm", self.approach.min_pre_mm),
             ("place.tolerance_mm", self.place.tolerance_mm),
+            ("grasp.contact_backoff_mm", self.grasp.contact_backoff_mm),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(bad(k, format!("is {v}; it must be a positive number")));
@@ -148,6 +165,15 @@ impl AutonomyConfig {
             return Err(bad(
                 "approach.min_pre_mm",
                 "is larger than approach.pre_grasp_mm".into(),
+            ));
+        }
+        if !(self.grasp.contact_load > 0.0 && self.grasp.contact_load < 1.0) {
+            return Err(bad(
+                "grasp.contact_load",
+                format!(
+                    "is {}; it must be above 0 and below 1 (the servos trip at 1)",
+                    self.grasp.contact_load
+                ),
             ));
         }
         if self.grasp.max_attempts == 0 {
@@ -181,5 +207,18 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("min_pre_mm"), "{e}");
+        let bad = BUILTIN_AUTONOMY_TOML.replace("contact_load = 0.7", "contact_load = 1.2");
+        let e = AutonomyConfig::parse(&bad, Path::new("a.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("grasp.contact_load"), "{e}");
+        // A file from before the contact guard still loads, with the shipped values.
+        let old: String = BUILTIN_AUTONOMY_TOML
+            .lines()
+            .filter(|l| !l.starts_with("contact_"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let c = AutonomyConfig::parse(&old, Path::new("a.toml")).unwrap();
+        assert_eq!(c.grasp, AutonomyConfig::builtin().grasp);
     }
 }

@@ -144,9 +144,6 @@ fn merge_looks(now: Percept, before: &Percept) -> Percept {
     }
 }
 
-/// A relay for a place wanting the gripper pointing down goes this near the base, mm, where
-/// pointing down reaches the board (the line task's reach, less a margin for the wrist).
-const RELAY_POINT_DOWN_MAX_R_MM: f64 = 160.0;
 /// Settling tolerance at the end of a motion, radians (a little over one AX-12A tick).
 const SETTLE_RAD: f64 = 0.006;
 /// How far from the yaw its place wants a block may land, radians (12 deg: the line's
@@ -188,6 +185,12 @@ pub struct TaskRun {
     attempts_on_block: u32,
     /// Blocks moved aside in a row to clear the way for the task's next move.
     clearings: u32,
+    /// Why the current descent stopped short (it touched something), once it has.
+    touched: Option<String>,
+    /// Backing off after a touch until the load has gone.
+    backing_off: bool,
+    /// The last descent stopped short of its access: the way up starts where it stopped.
+    stopped_short: bool,
     counts: RunCounts,
     log: Vec<Transition>,
     reason: Option<String>,
@@ -234,6 +237,9 @@ impl TaskRun {
             look_asked_s: None,
             attempts_on_block: 0,
             clearings: 0,
+            touched: None,
+            backing_off: false,
+            stopped_short: false,
             counts: RunCounts::default(),
             log: Vec::new(),
             reason: None,
@@ -541,23 +547,6 @@ impl TaskRun {
                     return Err(format!("the camera failed: {e}"));
                 }
                 if let Some(p) = percept {
-                    if std::env::var("DBG_PERCEPT").is_ok() {
-                        eprintln!(
-                            "DBG look at {now:.2}: {}",
-                            p.blocks
-                                .iter()
-                                .map(|b| format!(
-                                    "{:?}({:.1},{:.1},L{},yaw {:.1})",
-                                    b.color,
-                                    b.x_mm,
-                                    b.y_mm,
-                                    b.level,
-                                    b.yaw_rad.to_degrees()
-                                ))
-                                .collect::<Vec<_>>()
-                                .join(" ")
-                        );
-                    }
                     let p = match self.earlier_look.take() {
                         Some(before) => merge_looks(p, &before),
                         None => p,
@@ -671,9 +660,18 @@ impl TaskRun {
                     let plan = self.plan.clone().ok_or("no plan")?;
                     let m = self.line(&plan.pick, true)?;
                     self.start_motions(now, vec![m]);
+                    self.touched = None;
                 }
+                self.guard_descent(now, t, false);
                 if self.run_motion(now, t, out)? {
-                    self.go(State::Grasp, now, "fingers around the block");
+                    let reason = match self.touched.take() {
+                        Some(why) => {
+                            self.stopped_short = true;
+                            format!("{why}: grasping there")
+                        }
+                        None => "fingers around the block".into(),
+                    };
+                    self.go(State::Grasp, now, reason);
                 }
             }
             State::Grasp => {
@@ -729,7 +727,7 @@ impl TaskRun {
             State::Lift => {
                 if self.motions.is_empty() {
                     let plan = self.plan.clone().ok_or("no plan")?;
-                    let m = self.line(&plan.pick, false)?;
+                    let m = self.way_up(&plan.pick)?;
                     self.start_motions(now, vec![m]);
                 }
                 if self.run_motion(now, t, out)? {
@@ -769,9 +767,18 @@ impl TaskRun {
                     let plan = self.plan.clone().ok_or("no plan")?;
                     let m = self.line(&plan.place, true)?;
                     self.start_motions(now, vec![m]);
+                    self.touched = None;
                 }
+                self.guard_descent(now, t, true);
                 if self.run_motion(now, t, out)? {
-                    self.go(State::Release, now, "block at its place");
+                    let reason = match self.touched.take() {
+                        Some(why) => {
+                            self.stopped_short = true;
+                            format!("{why}: letting go there")
+                        }
+                        None => "block at its place".into(),
+                    };
+                    self.go(State::Release, now, reason);
                 }
             }
             State::Release => {
@@ -787,7 +794,7 @@ impl TaskRun {
             State::Retreat => {
                 if self.motions.is_empty() {
                     let plan = self.plan.clone().ok_or("no plan")?;
-                    let m = self.line(&plan.place, false)?;
+                    let m = self.way_up(&plan.place)?;
                     self.start_motions(now, vec![m]);
                 }
                 if self.run_motion(now, t, out)? {
@@ -797,6 +804,68 @@ impl TaskRun {
             State::Done | State::Aborted | State::Faulted => {}
         }
         Ok(())
+    }
+
+    /// A descent that has touched something (an arm joint's load over the contact load: a
+    /// stack higher than seen, a block that tipped) stops at once and backs up its line at
+    /// full speed until the load has gone, then a little more, before the servos stall and
+    /// trip their overload alarm (a tenth of a second); the state then goes on from there as
+    /// if the descent had ended.
+    fn guard_descent(&mut self, now_s: f64, t: &ArmTelemetry, releasing: bool) {
+        let Some((joint, load)) = Joint::ARM
+            .iter()
+            .map(|j| (*j, t.joints[j.index()].load_frac.abs()))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+        else {
+            return;
+        };
+        let Some(plan) = &self.plan else {
+            return;
+        };
+        let access = if releasing { plan.place } else { plan.pick };
+        let present = t.present_rad();
+        let mut up = access.above_rad;
+        up[Joint::Grip.index()] = self.grip_rad();
+        match self.touched {
+            None if load >= self.cfg.grasp.contact_load => {
+                let early_mm = self.planner.kin.forward(&present).z_mm - access.at.tip_mm.z;
+                self.start_motions(now_s, vec![joint_move(&present, &up, &self.max_speed, 1.0)]);
+                self.backing_off = true;
+                self.touched = Some(format!(
+                    "touched {early_mm:.0} mm early ({joint} load {:.0} %)",
+                    load * 100.0
+                ));
+            }
+            Some(_) if self.backing_off && load < self.cfg.grasp.contact_load * 0.5 => {
+                // Free: the rest of the back-off, then stop there.
+                let line_mm = (access.above.tip_mm - access.at.tip_mm).norm().max(1.0);
+                let k = (self.cfg.grasp.contact_backoff_mm / line_mm).min(1.0);
+                let mut back: JointVector = std::array::from_fn(|i| {
+                    present[i] + (access.above_rad[i] - access.at_rad[i]) * k
+                });
+                back[Joint::Grip.index()] = self.grip_rad();
+                let m = joint_move(&present, &back, &self.max_speed, 1.0);
+                self.start_motions(now_s, vec![m]);
+                self.backing_off = false;
+            }
+            _ => {}
+        }
+    }
+
+    /// The way back up an access: its straight line, or from where a descent that touched
+    /// something stopped short straight to the top.
+    fn way_up(&mut self, a: &Access) -> Result<Motion, String> {
+        if std::mem::take(&mut self.stopped_short) {
+            let mut up = a.above_rad;
+            up[Joint::Grip.index()] = self.grip_rad();
+            return Ok(joint_move(
+                &self.last_goal,
+                &up,
+                &self.max_speed,
+                self.cfg.speed.lift_scale,
+            ));
+        }
+        self.line(a, false)
     }
 
     /// The straight line of an access: down (`down`) or up.
@@ -916,11 +985,6 @@ impl TaskRun {
                 ) {
                     Ok(a) => a,
                     Err(e) => {
-                        if std::env::var("DBG_PICK").is_ok() {
-                            eprintln!(
-                                "DBG pick {block_name} place pitch {place_pitch} above {grasp_above_mm}: {e}"
-                            );
-                        }
                         closest.get_or_insert(e);
                         continue;
                     }
@@ -1056,9 +1120,6 @@ impl TaskRun {
     /// it down first where it can be picked up again the way the place needs.
     fn relay(&self, mv: &Move, percept: &Percept) -> Option<Plan> {
         let b = mv.pick;
-        // A place wanting the gripper pointing down needs the relay within pointing-down
-        // reach of the board: those spots come first, each group nearest the block first.
-        let down_first = mv.place.pitches_deg.first() == Some(&90);
         let mut r = 100.0;
         let mut candidates = Vec::new();
         while r <= 285.0 {
@@ -1072,14 +1133,13 @@ impl TaskRun {
                 {
                     continue;
                 }
-                let out_of_band = down_first && r > RELAY_POINT_DOWN_MAX_R_MM;
-                candidates.push((out_of_band, b.distance_xy(x, y), x, y));
+                candidates.push((b.distance_xy(x, y), x, y));
             }
             r += 15.0;
         }
-        candidates.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
         let azimuth = |x: f64, y: f64| y.atan2(x);
-        candidates.into_iter().take(80).find_map(|(_, _, x, y)| {
+        candidates.into_iter().take(80).find_map(|(_, x, y)| {
             // Tilted, the fingers close across the arm's plane: a block that must land at a
             // yaw relative to its place's azimuth is put down at the same yaw relative to
             // the relay's, so that the same tilted pick works there.
@@ -1104,15 +1164,7 @@ impl TaskRun {
                 )
                 .to_lowercase(),
             };
-            let plan = match self.plan_move_seeing(&first, Some(percept)) {
-                Ok(p) => p,
-                Err(e) => {
-                    if std::env::var("DBG_RELAY").is_ok() {
-                        eprintln!("DBG first leg to ({x:.0},{y:.0}): {e}");
-                    }
-                    return None;
-                }
-            };
+            let plan = self.plan_move_seeing(&first, Some(percept)).ok()?;
             // The yaw it lands with at the relay: it keeps its yaw relative to the fingers.
             let kin = &self.planner.kin;
             let offset = grip_offset_rad(kin, &b, &plan.pick);
@@ -1133,18 +1185,9 @@ impl TaskRun {
                 pick: relayed,
                 ..mv.clone()
             };
-            match self.plan_move_seeing(&then, Some(&after)) {
-                Ok(_) => Some(plan),
-                Err(e) => {
-                    if std::env::var("DBG_RELAY").is_ok() {
-                        eprintln!(
-                            "DBG second leg from ({x:.0},{y:.0}) pitch {:.0}: {e}",
-                            plan.pick.at.pitch_rad.to_degrees()
-                        );
-                    }
-                    None
-                }
-            }
+            self.plan_move_seeing(&then, Some(&after))
+                .ok()
+                .map(|_| plan)
         })
     }
 
@@ -1168,7 +1211,10 @@ impl TaskRun {
                 || super::way::in_corridor(x, y, place.0, place.1)
         };
         for blocker in super::way::blockers(percept, target.0, target.1) {
-            if is_same_block(&blocker, &mv.pick) {
+            // Never the block itself, nor one on the goal's footprint (one the task put there,
+            // or will move itself).
+            if is_same_block(&blocker, &mv.pick) || self.logic.reserved(blocker.x_mm, blocker.y_mm)
+            {
                 continue;
             }
             // Out of the way and off the goal, nearest the blocker first; a block that can
