@@ -118,6 +118,67 @@ fn task_5_with_exact_eyes() {
 }
 
 #[test]
+fn a_descent_that_touches_an_unseen_block_stops_and_lets_go_there_without_a_servo_fault() {
+    let setup = setup();
+    let run = HeadlessRun {
+        task: TaskId::PickPlace,
+        seed: 1,
+        faults: SimFaults::default(),
+        extra_camera_noise: 0.0,
+        blackout: false,
+        max_sim_s: 60.0,
+    };
+    // Where the first block goes: a clean run shows it.
+    let clean = run_headless_with_eyes(&setup, &run, &mut oracle, |_| ()).unwrap();
+    let first = clean.report.blocks[0];
+    // The same layout with a black block standing there that the eyes do not see.
+    let mut layout = armlab::sim::generate(run.task, run.seed, &Default::default()).unwrap();
+    assert_eq!(layout.blocks[0].colour, first.colour);
+    layout.blocks.push(armlab::sim::PlacedBlock {
+        colour: armlab::sim::BlockColour::Black,
+        x_mm: first.x_mm,
+        y_mm: first.y_mm,
+        z_mm: 19.0,
+        yaw_deg: first.yaw_deg,
+    });
+    let rig = Rig::with_layout(&setup, &run, &layout).unwrap();
+    let mut blind = |rig: &mut Rig| {
+        let mut p = oracle(rig)?;
+        p.blocks.retain(|b| b.color != BlockColor::Black);
+        Ok(p)
+    };
+    let logic = armlab::autonomy::logic_for(run.task).unwrap();
+    let o = armlab::autonomy::headless::run_logic(&setup, rig, logic, 60.0, &mut blind, |_| ())
+        .unwrap();
+    let reasons: Vec<&str> = o.log.iter().map(|t| t.reason.as_str()).collect();
+    assert!(
+        reasons
+            .iter()
+            .any(|r| r.contains("touched") && r.contains("letting go there")),
+        "the first release should have touched the unseen block: {reasons:#?}"
+    );
+    assert!(
+        !reasons.iter().any(|r| r.contains("overload")),
+        "a servo tripped: {reasons:#?}"
+    );
+}
+
+#[test]
+fn a_stack_between_the_base_and_a_far_block_is_moved_aside_first() {
+    // Task 4, seed 19: the black block lies 284 mm out, reachable only with the gripper
+    // tilted low, and a two-block stack stands on the line from the base to it.
+    let o = run(TaskId::StackHigh, 19);
+    let reasons: Vec<&str> = o.log.iter().map(|t| t.reason.as_str()).collect();
+    assert!(
+        reasons
+            .iter()
+            .any(|r| r.contains("aside: it stands in the way to the black block")),
+        "{reasons:#?}"
+    );
+    assert!(o.report.success, "{}", o.report);
+}
+
+#[test]
 #[ignore]
 fn debug_first_grasp() {
     use armlab::arm::ArmCommand;
