@@ -116,9 +116,9 @@ fn finger_points(
 }
 
 /// Whether the fingers, once closed on the block at a grasp pose `q`, stay off the blocks
-/// around it (those `lifted` accepts, the block itself, only count below its bottom): open,
-/// they may pass beside a neighbour's corner that they would close onto, pressing it down as
-/// the arm lifts.
+/// around it (those `lifted` accepts, the block itself, only count below its bottom, where
+/// the unseen block it stands on may be turned any way): open, they may pass beside a
+/// neighbour's corner that they would close onto, pressing it down as the arm lifts.
 pub fn closed_fingers_clear(
     kin: &Kinematics,
     q: &JointVector,
@@ -139,10 +139,19 @@ pub fn closed_fingers_clear(
     percept.blocks.iter().all(|b| {
         let top = hazard_top_mm(b, lifted);
         let foot = Footprint::of(b);
+        // Under a block picked off a stack stands one the camera cannot see, turned any way:
+        // its corners reach anywhere within half its diagonal.
+        let unseen_support = lifted(b) && top > 0.5;
+        let reach_mm = BLOCK_HALF_MM * std::f64::consts::SQRT_2;
         top <= 0.5
             || pts.iter().all(|p| {
-                p.at.z - p.radius_mm > top + CLOSED_FINGER_MARGIN_MM
-                    || foot.clears(&p.at, p.radius_mm)
+                let beside = if unseen_support {
+                    let (dx, dy) = (p.at.x - b.x_mm, p.at.y - b.y_mm);
+                    dx * dx + dy * dy > (reach_mm + p.radius_mm).powi(2)
+                } else {
+                    foot.clears(&p.at, p.radius_mm)
+                };
+                p.at.z - p.radius_mm > top + CLOSED_FINGER_MARGIN_MM || beside
             })
     })
 }
@@ -368,13 +377,13 @@ mod tests {
         }
     }
 
-    /// Pointing down at the centre of a block on level 2 at (150, 0), the fingers closing
-    /// along the world y axis (roll chosen so).
-    fn grasp_pose(kin: &Kinematics) -> JointVector {
+    /// Pointing down at (150, 0), the tip `z_mm` high, the fingers closing along the world
+    /// y axis (roll chosen so).
+    fn grasp_pose(kin: &Kinematics, z_mm: f64) -> JointVector {
         let t = Target {
             x_mm: 150.0,
             y_mm: 0.0,
-            z_mm: BLOCK_MM * 1.5,
+            z_mm,
         };
         let s = kin
             .inverse(t, std::f64::consts::FRAC_PI_2, Elbow::Up, &[0.0; 6])
@@ -392,21 +401,42 @@ mod tests {
     #[test]
     fn closed_fingers_must_clear_the_corners_of_a_turned_block_below() {
         let kin = ArmConfig::builtin().kinematics();
-        let q = grasp_pose(&kin);
-        let top = block(BlockColor::Red, 150.0, 0.0, 2, 0.0);
         let lifted = |b: &SeenBlock| b.color == BlockColor::Red;
+        // A red block on a stack of two: the one under it is hidden, turned who knows how.
+        let top = block(BlockColor::Red, 150.0, 0.0, 2, 0.0);
+        let p = Percept {
+            time_s: 0.0,
+            blocks: vec![top],
+        };
+        let centre = BLOCK_MM * 1.5;
+        let at_centre = grasp_pose(&kin, centre);
+        assert!(
+            !closed_fingers_clear(&kin, &at_centre, &p, 15.0, &lifted),
+            "the fingertips 4 mm over the hidden block could close on its corners"
+        );
+        assert!(closed_fingers_clear(
+            &kin,
+            &grasp_pose(&kin, centre + 8.0),
+            &p,
+            15.0,
+            &lifted
+        ));
+        // Open, the fingers pass beside its corners.
+        assert!(pose_is_clear(&kin, &at_centre, &p, 15.0, false, &lifted));
+        // A turned neighbour beside the block on the board: its corner reaches under the
+        // closed fingers; square to them, it does not.
+        let on_board = grasp_pose(&kin, BLOCK_MM / 2.0);
+        let red = block(BlockColor::Red, 150.0, 0.0, 1, 0.0);
         for (yaw_deg, clear) in [(0.0, true), (45.0, false)] {
             let p = Percept {
                 time_s: 0.0,
-                blocks: vec![block(BlockColor::Blue, 150.0, 0.0, 1, yaw_deg), top],
+                blocks: vec![red, block(BlockColor::Blue, 150.0, 48.0, 2, yaw_deg)],
             };
             assert_eq!(
-                closed_fingers_clear(&kin, &q, &p, 15.0, &lifted),
+                closed_fingers_clear(&kin, &on_board, &p, 15.0, &lifted),
                 clear,
-                "block below turned {yaw_deg} deg"
+                "neighbour turned {yaw_deg} deg"
             );
-            // Open, the fingers pass beside the corners either way.
-            assert!(pose_is_clear(&kin, &q, &p, 15.0, false, &lifted));
         }
     }
 }

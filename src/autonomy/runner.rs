@@ -985,7 +985,13 @@ impl TaskRun {
                 ) {
                     Ok(a) => a,
                     Err(e) => {
-                        closest.get_or_insert(e);
+                        // A pitch that reaches the block but whose way is blocked says more
+                        // (moving a block aside may open it) than one that does not reach.
+                        let blocked = matches!(e, PlanError::Blocked { .. });
+                        let was_unreachable = matches!(closest, Some(PlanError::Unreachable { ref what, .. }) if what == &block_name);
+                        if closest.is_none() || (blocked && was_unreachable) {
+                            closest = Some(e);
+                        }
                         continue;
                     }
                 };

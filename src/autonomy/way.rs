@@ -10,6 +10,10 @@ use super::scene::{BLOCK_MM, Percept, SeenBlock};
 /// 43 mm either side of the tool axis).
 pub const CORRIDOR_HALF_WIDTH_MM: f64 = BLOCK_MM / 2.0 + 43.0;
 
+/// Around the point itself, how far the hand sweeps, mm: the palm's 43 mm either side of the
+/// tool axis, a margin, and half a turned block's diagonal.
+pub const BESIDE_MM: f64 = 43.0 + 8.0 + BLOCK_MM * 0.71;
+
 /// Where a block moved aside may go, mm from the base (pointing down reaches the inner part,
 /// a block that is picked up tilted lands farther out).
 pub const ASIDE_BAND_MM: (f64, f64) = (105.0, 250.0);
@@ -21,7 +25,8 @@ pub const ASIDE_SPOTS_TRIED: usize = 25;
 pub const MAX_CLEARINGS_PER_BLOCK: u32 = 3;
 
 /// Whether a point lies in the corridor the arm sweeps reaching out to `(x_mm, y_mm)`: beside
-/// the line from the base to it, nearer the base than it, and not on its own column.
+/// the line from the base to it and nearer the base than it, or close around it; not on its
+/// own column.
 pub fn in_corridor(px_mm: f64, py_mm: f64, x_mm: f64, y_mm: f64) -> bool {
     let len = x_mm.hypot(y_mm);
     if len < 1e-6 {
@@ -30,8 +35,14 @@ pub fn in_corridor(px_mm: f64, py_mm: f64, x_mm: f64, y_mm: f64) -> bool {
     let (ux, uy) = (x_mm / len, y_mm / len);
     let along = px_mm * ux + py_mm * uy;
     let across = (-px_mm * uy + py_mm * ux).abs();
-    let own_column = (px_mm - x_mm).hypot(py_mm - y_mm) < BLOCK_MM * 0.75;
-    !own_column && along > 0.0 && along < len + BLOCK_MM / 2.0 && across < CORRIDOR_HALF_WIDTH_MM
+    let from_point = (px_mm - x_mm).hypot(py_mm - y_mm);
+    let own_column = from_point < BLOCK_MM * 0.75;
+    let on_the_line =
+        along > 0.0 && along < len + BLOCK_MM / 2.0 && across < CORRIDOR_HALF_WIDTH_MM;
+    // At the point itself the hand is nearly level, its palm across the way: a block beside
+    // it is swept too.
+    let beside_it = from_point < BESIDE_MM;
+    !own_column && (on_the_line || beside_it)
 }
 
 /// The blocks to move aside, best first, so the arm can reach `(x_mm, y_mm)`: the tops of the
@@ -88,7 +99,7 @@ mod tests {
                 block(BlockColor::Blue, -109.0, -190.0, 2),
                 block(BlockColor::Red, 110.0, 150.0, 1),
                 // Beyond the black block, on the same line: the arm does not reach past it.
-                block(BlockColor::Green, -140.0, -330.0, 1),
+                block(BlockColor::Green, -150.0, -350.0, 1),
             ],
         };
         let got = blockers(&p, -111.0, -261.0);
@@ -101,6 +112,11 @@ mod tests {
     fn the_corridor_is_as_wide_as_the_palm_and_a_block() {
         assert!(in_corridor(100.0, 60.0, 250.0, 0.0));
         assert!(!in_corridor(100.0, 65.0, 250.0, 0.0));
+        assert!(
+            in_corridor(260.0, 70.0, 250.0, 0.0),
+            "beside the point, where the palm is"
+        );
+        assert!(!in_corridor(260.0, 90.0, 250.0, 0.0));
         assert!(!in_corridor(-30.0, 0.0, 250.0, 0.0), "behind the base");
         assert!(!in_corridor(250.0, 5.0, 250.0, 0.0), "its own column");
     }

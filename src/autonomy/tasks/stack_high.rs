@@ -4,7 +4,8 @@
 use super::pick_stack::stack_slots;
 use super::slots::Structure;
 use super::{Move, TaskError, TaskLogic};
-use crate::autonomy::scene::{BLOCK_MM, Percept, free_spot};
+use crate::autonomy::scene::{BLOCK_MM, Percept, free_spots};
+use crate::autonomy::way::in_corridor;
 use crate::sim::TaskId;
 use crate::vision::BlockColor;
 
@@ -26,16 +27,28 @@ impl TaskLogic for StackHigh {
                     ": task 4 needs the eight colours".into(),
                 ));
             }
-            // 160 mm out the bottom levels take the tool steeply and the top ones level.
-            let spot = free_spot(
+            // 160 mm out the bottom levels take the tool steeply and the top ones level. Of
+            // the free spots there, the one in the way of the fewest blocks (a block farther
+            // out behind the stack is reached only over it), nearest straight ahead.
+            let spots = free_spots(
                 p,
                 (0.0, 160.0),
                 (150.0, 170.0),
                 BLOCK_MM * 2.2,
                 &[],
                 |_, _| false,
-            )
-            .ok_or(TaskError::NoRoom(BlockColor::Black))?;
+            );
+            let in_the_way_of = |&(x, y): &(f64, f64)| {
+                p.blocks
+                    .iter()
+                    .filter(|b| in_corridor(x, y, b.x_mm, b.y_mm))
+                    .count()
+            };
+            let spot = spots
+                .iter()
+                .min_by_key(|s| in_the_way_of(s))
+                .copied()
+                .ok_or(TaskError::NoRoom(BlockColor::Black))?;
             self.goal = Some(Structure::new(
                 stack_slots(spot.0, spot.1, &BlockColor::ALL),
                 6.0,
