@@ -80,6 +80,9 @@ pub struct HeadlessOutcome {
     pub log: Vec<Transition>,
     /// The runner's counters.
     pub counts: RunCounts,
+    /// The bus's error counters at the end (what the injected faults did), when the arm is
+    /// on a bus.
+    pub link: Option<crate::arm::LinkStats>,
 }
 
 /// The calibration of the simulated camera, from its known pose (sim.toml): the RGB camera's
@@ -209,11 +212,13 @@ pub fn run_logic(
     let mut want: Option<f64> = None;
     let mut logged = 0;
     let mut clamped: u64;
+    let mut link = None;
     loop {
         rig.clock.advance(TICK_S);
         let now = rig.clock.now_s();
         let t = rig.controller.tick(now, std::mem::take(&mut commands));
         clamped = t.clamped_total;
+        link = t.link.or(link);
         let (mut percept, mut camera_error) = (None, None);
         if want.is_some_and(|after| now >= after) {
             match eyes(&mut rig) {
@@ -273,5 +278,6 @@ pub fn run_logic(
         report,
         log: runner.log().to_vec(),
         counts,
+        link,
     })
 }

@@ -87,6 +87,14 @@ pub fn run(arm: &ArmConfig, dir: &Path, a: &TaskArgs) -> Result<ExitCode, CliErr
         writeln!(out, "{}", outcome.report.to_json())?;
     } else {
         writeln!(out, "{}", outcome.report)?;
+        if let Some(l) = &outcome.link {
+            // What the injected faults did, and that the bus rode them out.
+            writeln!(
+                out,
+                "  bus: {} bad replies, {} malformed, {} timeouts, {} retries, {} reconnects",
+                l.integrity_errors, l.malformed, l.timeouts, l.retries, l.reconnects
+            )?;
+        }
     }
     Ok(if outcome.report.success {
         ExitCode::SUCCESS
