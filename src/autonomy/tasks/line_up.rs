@@ -126,6 +126,19 @@ fn obstruction(p: &Percept, slots: &[Slot]) -> usize {
         .count()
 }
 
+/// How many blocks seen lie behind a line, seen from the base: the arm reaches them only
+/// over the line's blocks.
+fn behind(p: &Percept, slots: &[Slot]) -> usize {
+    p.blocks
+        .iter()
+        .filter(|b| {
+            slots
+                .iter()
+                .any(|s| crate::autonomy::way::in_corridor(s.x_mm, s.y_mm, b.x_mm, b.y_mm))
+        })
+        .count()
+}
+
 impl TaskLogic for LineUp {
     fn task(&self) -> TaskId {
         TaskId::LineUp
@@ -153,7 +166,7 @@ impl TaskLogic for LineUp {
                         .iter()
                         .filter(|s| s.x_mm.hypot(s.y_mm) > POINT_DOWN_MAX_R_MM)
                         .count();
-                    let n = obstruction(p, &slots) + 4 * tilted;
+                    let n = obstruction(p, &slots) + behind(p, &slots) + 4 * tilted;
                     if best.as_ref().is_none_or(|(bn, _)| n < *bn) {
                         best = Some((n, slots));
                     }
