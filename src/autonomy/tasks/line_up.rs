@@ -205,12 +205,41 @@ impl TaskLogic for LineUp {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::autonomy::scene::SeenBlock;
 
     /// Distance between two squares' footprints along a direction, mm (a lower bound on
     /// their gap; for neighbours centred on one line, the gap itself).
     fn gap_along(a: &Slot, b: &Slot, along: f64) -> f64 {
         let d = (b.x_mm - a.x_mm).hypot(b.y_mm - a.y_mm);
         d - half_extent_mm(a.yaw_rad.unwrap(), along) - half_extent_mm(b.yaw_rad.unwrap(), along)
+    }
+
+    #[test]
+    fn the_line_is_laid_where_no_block_lies_behind_it() {
+        // Far blocks all round but one side: the line goes on that side, so that none of
+        // them is reached over it.
+        let blocks: Vec<SeenBlock> = (0..6)
+            .map(|k| {
+                let a = f64::from(k) * 0.45 + 0.3;
+                SeenBlock {
+                    color: BlockColor::ALL[k as usize],
+                    x_mm: 250.0 * a.cos(),
+                    y_mm: 250.0 * a.sin(),
+                    top_z_mm: BLOCK_MM,
+                    yaw_rad: 0.0,
+                    level: 1,
+                    confidence: 1.0,
+                }
+            })
+            .collect();
+        let p = Percept {
+            time_s: 0.0,
+            blocks,
+        };
+        let mut task = LineUp::default();
+        task.next_move(&p).unwrap();
+        let goal = task.goal.as_ref().unwrap();
+        assert_eq!(behind(&p, &goal.slots), 0, "{:?}", goal.slots);
     }
 
     #[test]
