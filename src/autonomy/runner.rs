@@ -656,21 +656,8 @@ impl TaskRun {
                 }
             }
             State::DescendToGrasp => {
-                if self.motions.is_empty() {
-                    let plan = self.plan.clone().ok_or("no plan")?;
-                    let m = self.line(&plan.pick, true)?;
-                    self.start_motions(now, vec![m]);
-                    self.touched = None;
-                }
-                self.guard_descent(now, t, false);
-                if self.run_motion(now, t, out)? {
-                    let reason = match self.touched.take() {
-                        Some(why) => {
-                            self.stopped_short = true;
-                            format!("{why}: grasping there")
-                        }
-                        None => "fingers around the block".into(),
-                    };
+                let done = self.descend(now, t, out, false)?;
+                if let Some(reason) = done {
                     self.go(State::Grasp, now, reason);
                 }
             }
@@ -763,21 +750,8 @@ impl TaskRun {
                 }
             }
             State::DescendToRelease => {
-                if self.motions.is_empty() {
-                    let plan = self.plan.clone().ok_or("no plan")?;
-                    let m = self.line(&plan.place, true)?;
-                    self.start_motions(now, vec![m]);
-                    self.touched = None;
-                }
-                self.guard_descent(now, t, true);
-                if self.run_motion(now, t, out)? {
-                    let reason = match self.touched.take() {
-                        Some(why) => {
-                            self.stopped_short = true;
-                            format!("{why}: letting go there")
-                        }
-                        None => "block at its place".into(),
-                    };
+                let done = self.descend(now, t, out, true)?;
+                if let Some(reason) = done {
                     self.go(State::Release, now, reason);
                 }
             }
@@ -804,6 +778,40 @@ impl TaskRun {
             State::Done | State::Aborted | State::Faulted => {}
         }
         Ok(())
+    }
+
+    /// One tick of the straight descent to the place (`releasing`) or to the block, with the
+    /// contact guard; once it has ended, the reason for the next state.
+    fn descend(
+        &mut self,
+        now_s: f64,
+        t: &ArmTelemetry,
+        out: &mut TickOut,
+        releasing: bool,
+    ) -> Result<Option<String>, String> {
+        if self.motions.is_empty() {
+            let plan = self.plan.clone().ok_or("no plan")?;
+            let access = if releasing { plan.place } else { plan.pick };
+            let m = self.line(&access, true)?;
+            self.start_motions(now_s, vec![m]);
+            self.touched = None;
+        }
+        self.guard_descent(now_s, t, releasing);
+        if !self.run_motion(now_s, t, out)? {
+            return Ok(None);
+        }
+        let (all_the_way, short) = if releasing {
+            ("block at its place", "letting go there")
+        } else {
+            ("fingers around the block", "grasping there")
+        };
+        Ok(Some(match self.touched.take() {
+            Some(why) => {
+                self.stopped_short = true;
+                format!("{why}: {short}")
+            }
+            None => all_the_way.to_string(),
+        }))
     }
 
     /// A descent that has touched something (an arm joint's load over the contact load: a
