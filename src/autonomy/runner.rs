@@ -639,9 +639,7 @@ impl TaskRun {
                     self.grip = Grip::Open;
                     let from = self.last_goal;
                     let here = self.planner.kin.forward(&from);
-                    let pick = plan.mv.pick;
                     // The block to pick counts in full: the fingers must come in above it.
-                    let _ = pick;
                     let ms = self.path(
                         &from,
                         &plan.pick.above_rad,
