@@ -1,0 +1,70 @@
+//! The planner's innermost work: is the arm at one pose clear of the blocks seen, and is a
+//! whole joint move (51 sampled poses) clear. Every grasp and release plan runs thousands of
+//! these, so they set how fast a headless task runs.
+
+use armlab::autonomy::clearance::{motion_is_clear, pose_is_clear};
+use armlab::autonomy::motion::joint_move;
+use armlab::autonomy::{Percept, SeenBlock};
+use armlab::config::ArmConfig;
+use armlab::kinematics::{Elbow, Target};
+use armlab::vision::BlockColor;
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+
+/// Eight blocks on a ring 150 mm out, two of them stacked.
+fn board() -> Percept {
+    let blocks = (0..8)
+        .map(|k| {
+            let a = f64::from(k) * std::f64::consts::PI / 4.0;
+            let level = if k % 4 == 0 { 2 } else { 1 };
+            SeenBlock {
+                color: BlockColor::ALL[k as usize],
+                x_mm: 150.0 * a.cos(),
+                y_mm: 150.0 * a.sin(),
+                top_z_mm: 38.0 * f64::from(level),
+                yaw_rad: 0.2,
+                level,
+                confidence: 1.0,
+            }
+        })
+        .collect();
+    Percept {
+        time_s: 0.0,
+        blocks,
+    }
+}
+
+fn clearance(c: &mut Criterion) {
+    let arm = ArmConfig::builtin();
+    let kin = arm.kinematics();
+    let p = board();
+    let pose = |x: f64, y: f64, z: f64| {
+        let s = kin
+            .inverse(
+                Target {
+                    x_mm: x,
+                    y_mm: y,
+                    z_mm: z,
+                },
+                std::f64::consts::FRAC_PI_2,
+                Elbow::Up,
+                &[0.0; 6],
+            )
+            .unwrap();
+        s.with_rest(&[0.0; 6])
+    };
+    // Above and between two blocks of the ring: the fingers pass close beside them.
+    let above = pose(120.0, 50.0, 80.0);
+    let nobody = |_: &SeenBlock| false;
+    c.bench_function("planning/pose_is_clear_8_blocks", |b| {
+        b.iter(|| pose_is_clear(&kin, black_box(&above), &p, 15.0, false, &nobody))
+    });
+    let there = pose(-120.0, 50.0, 80.0);
+    let m = joint_move(&above, &there, &arm.max_speed_rad_s(), 1.0);
+    c.bench_function("planning/motion_is_clear_8_blocks", |b| {
+        b.iter(|| motion_is_clear(&kin, black_box(&m), &p, 15.0, true, &nobody))
+    });
+}
+
+criterion_group!(benches, clearance);
+criterion_main!(benches);
