@@ -1,3 +1,4 @@
+#![allow(clippy::unwrap_used)]
 //! The planner's innermost work: is the arm at one pose clear of the blocks seen, and is a
 //! whole joint move (51 sampled poses) clear. Every grasp and release plan runs thousands of
 //! these, so they set how fast a headless task runs.
