@@ -67,7 +67,11 @@ struct Hand {
 
 impl Hand {
     fn at(kin: &Kinematics, q: &JointVector) -> Hand {
-        let tool = kin.chain.tool_frame(q);
+        Hand::of_tool(&kin.chain.tool_frame(q), q)
+    }
+
+    /// From the tool frame already worked out for `q`.
+    fn of_tool(tool: &nalgebra::Matrix4<f64>, q: &JointVector) -> Hand {
         let x = Vector3::new(tool[(0, 0)], tool[(1, 0)], tool[(2, 0)]);
         let y = Vector3::new(tool[(0, 1)], tool[(1, 1)], tool[(2, 1)]);
         let z = Vector3::new(tool[(0, 2)], tool[(1, 2)], tool[(2, 2)]);
@@ -172,7 +176,11 @@ pub fn arm_points(
     };
     // Frames: 0 shoulder base, 1 shoulder axis, 2 elbow, 3 wrist, 4 tip.
     let (shoulder, elbow, wrist, tip) = (origin(1), origin(2), origin(3), origin(4));
-    let hand = Hand::at(kin, q);
+    // The last frame is the tool's: no need to chain the links again.
+    let hand = match frames.last() {
+        Some(tool) => Hand::of_tool(tool, q),
+        None => Hand::at(kin, q),
+    };
     let (closing, across, palm) = (hand.closing, hand.across, hand.palm);
     let mut pts = Vec::new();
     let mut line =

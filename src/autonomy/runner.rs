@@ -125,6 +125,16 @@ fn is_same_block(s: &SeenBlock, b: &SeenBlock) -> bool {
     s.color == b.color && s.distance_xy(b.x_mm, b.y_mm) < 5.0
 }
 
+/// What the planner calls block `b`, and its place, in its errors (the way clearing tells
+/// from them which of the two was blocked).
+fn block_name(b: &SeenBlock) -> String {
+    format!("the {:?} block", b.color).to_lowercase()
+}
+
+fn place_name(b: &SeenBlock) -> String {
+    format!("the place for the {:?} block", b.color).to_lowercase()
+}
+
 /// The blocks of look `now`, and those of look `before` that `now` does not show (hidden by
 /// the arm from where it looked): nothing moved between the two.
 fn merge_looks(now: Percept, before: &Percept) -> Percept {
@@ -728,7 +738,7 @@ impl TaskRun {
                         &plan.place.above_rad,
                         (pick.x_mm, pick.y_mm),
                         true,
-                        &|b| b.distance_xy(pick.x_mm, pick.y_mm) < 5.0 && b.color == pick.color,
+                        &|b| is_same_block(b, &pick),
                     );
                     self.start_motions(now, motions);
                 }
@@ -937,8 +947,8 @@ impl TaskRun {
             p.y_mm,
             Planner::centre_on(p.support_z_mm, ap.release_gap_mm),
         );
-        let block_name = format!("the {:?} block", b.color).to_lowercase();
-        let place_name = format!("the place for the {:?} block", b.color).to_lowercase();
+        let block_name = block_name(&b);
+        let place_name = place_name(&b);
         // A cube held at one pitch lands upright only at that pitch or a quarter turn from it:
         // for each place pitch (preferred first, then the pitch search), a pick at a matching
         // pitch.
@@ -968,9 +978,7 @@ impl TaskRun {
                     &|pitch| planner.pick_approach_min_mm(pitch),
                     &|q| planner.roll_for_yaw(q, face_yaw),
                     &|q| {
-                        let lifted = |s: &SeenBlock| {
-                            s.color == b.color && s.distance_xy(b.x_mm, b.y_mm) < 5.0
-                        };
+                        let lifted = |s: &SeenBlock| is_same_block(s, &b);
                         // At the grasp itself, the fingers must also be able to close there.
                         let at_grasp =
                             (planner.kin.forward(q).z_mm - (pick_tip.z + grasp_above_mm)).abs()
@@ -1213,7 +1221,7 @@ impl TaskRun {
             return Err(e);
         }
         let (pick, place) = ((mv.pick.x_mm, mv.pick.y_mm), (mv.place.x_mm, mv.place.y_mm));
-        let target = if what.starts_with("the place") {
+        let target = if *what == place_name(&mv.pick) {
             place
         } else {
             pick

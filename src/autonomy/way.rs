@@ -45,6 +45,20 @@ pub fn in_corridor(px_mm: f64, py_mm: f64, x_mm: f64, y_mm: f64) -> bool {
     !own_column && (on_the_line || beside_it)
 }
 
+/// How many blocks seen lie behind any of `points` as seen from the base: the arm reaches
+/// those only over what stands at the points (a goal laid there would be in their way).
+pub fn blocks_behind(percept: &Percept, points: &[(f64, f64)]) -> usize {
+    percept
+        .blocks
+        .iter()
+        .filter(|b| {
+            points
+                .iter()
+                .any(|&(x, y)| in_corridor(x, y, b.x_mm, b.y_mm))
+        })
+        .count()
+}
+
 /// The blocks to move aside, best first, so the arm can reach `(x_mm, y_mm)`: the tops of the
 /// stacks in its corridor (a block under another cannot be picked up), tallest first, then
 /// nearest the point.

@@ -129,14 +129,8 @@ fn obstruction(p: &Percept, slots: &[Slot]) -> usize {
 /// How many blocks seen lie behind a line, seen from the base: the arm reaches them only
 /// over the line's blocks.
 fn behind(p: &Percept, slots: &[Slot]) -> usize {
-    p.blocks
-        .iter()
-        .filter(|b| {
-            slots
-                .iter()
-                .any(|s| crate::autonomy::way::in_corridor(s.x_mm, s.y_mm, b.x_mm, b.y_mm))
-        })
-        .count()
+    let points: Vec<(f64, f64)> = slots.iter().map(|s| (s.x_mm, s.y_mm)).collect();
+    crate::autonomy::way::blocks_behind(p, &points)
 }
 
 impl TaskLogic for LineUp {

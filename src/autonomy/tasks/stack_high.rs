@@ -5,7 +5,7 @@ use super::pick_stack::stack_slots;
 use super::slots::Structure;
 use super::{Move, TaskError, TaskLogic};
 use crate::autonomy::scene::{BLOCK_MM, Percept, free_spots};
-use crate::autonomy::way::in_corridor;
+use crate::autonomy::way::blocks_behind;
 use crate::sim::TaskId;
 use crate::vision::BlockColor;
 
@@ -38,15 +38,9 @@ impl TaskLogic for StackHigh {
                 &[],
                 |_, _| false,
             );
-            let in_the_way_of = |&(x, y): &(f64, f64)| {
-                p.blocks
-                    .iter()
-                    .filter(|b| in_corridor(x, y, b.x_mm, b.y_mm))
-                    .count()
-            };
             let spot = spots
                 .iter()
-                .min_by_key(|s| in_the_way_of(s))
+                .min_by_key(|&&s| blocks_behind(p, &[s]))
                 .copied()
                 .ok_or(TaskError::NoRoom(BlockColor::Black))?;
             self.goal = Some(Structure::new(
