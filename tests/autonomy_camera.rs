@@ -2,23 +2,15 @@
 //! Tasks seen through the simulated camera and the detector, as `armlab task N --headless`
 //! runs them.
 
-use armlab::autonomy::AutonomyConfig;
 use armlab::autonomy::headless::{HeadlessRun, HeadlessSetup, run_headless};
 use armlab::config::ArmConfig;
+use armlab::sim::TaskId;
 use armlab::sim::bus::SimFaults;
-use armlab::sim::{RefereeRules, SimConfig, TaskId};
-use armlab::vision::ColorsConfig;
 use std::path::PathBuf;
 
 fn setup() -> HeadlessSetup {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("calibration");
-    HeadlessSetup {
-        arm: ArmConfig::builtin(),
-        sim: SimConfig::load_from_dir(&dir).unwrap(),
-        autonomy: AutonomyConfig::builtin(),
-        colors: ColorsConfig::load_from_dir(&dir).unwrap(),
-        referee: RefereeRules::builtin(),
-    }
+    HeadlessSetup::load(&ArmConfig::builtin(), &dir).unwrap()
 }
 
 /// Task 2, seed 6: the green block stands 79 mm from the base, where the arm standing up at

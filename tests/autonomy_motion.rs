@@ -6,23 +6,17 @@
 #![allow(clippy::unwrap_used)]
 
 use armlab::autonomy::headless::{HeadlessRun, HeadlessSetup, Rig, run_headless_with_eyes};
-use armlab::autonomy::{AutonomyConfig, Percept, SeenBlock};
+use armlab::autonomy::{Percept, SeenBlock};
 use armlab::clock::Clock;
 use armlab::config::ArmConfig;
+use armlab::sim::TaskId;
 use armlab::sim::bus::SimFaults;
-use armlab::sim::{RefereeRules, SimConfig, TaskId};
-use armlab::vision::{BlockColor, ColorsConfig};
+use armlab::vision::BlockColor;
 use std::path::PathBuf;
 
 fn setup() -> HeadlessSetup {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("calibration");
-    HeadlessSetup {
-        arm: ArmConfig::builtin(),
-        sim: SimConfig::load_from_dir(&dir).unwrap(),
-        autonomy: AutonomyConfig::builtin(),
-        colors: ColorsConfig::load_from_dir(&dir).unwrap(),
-        referee: RefereeRules::builtin(),
-    }
+    HeadlessSetup::load(&ArmConfig::builtin(), &dir).unwrap()
 }
 
 /// Exact eyes: the top faces of the blocks the camera could see (not held, not hidden).

@@ -8,24 +8,18 @@
 use armlab::arm::{ArmCommand, TickHook};
 use armlab::autonomy::headless::{HeadlessRun, HeadlessSetup, Rig, run_headless};
 use armlab::autonomy::pilot::{Eyes, Pilot, PilotEvent, PilotRequest};
-use armlab::autonomy::{AutonomyConfig, Percept, SeenBlock, State};
+use armlab::autonomy::{Percept, SeenBlock, State};
 use armlab::clock::Clock;
 use armlab::config::ArmConfig;
 use armlab::sim::bus::SimFaults;
-use armlab::sim::{RefereeRules, SharedWorld, SimConfig, TaskId};
-use armlab::vision::{BlockColor, ColorsConfig};
+use armlab::sim::{SharedWorld, TaskId};
+use armlab::vision::BlockColor;
 use std::path::PathBuf;
 use std::sync::mpsc;
 
 fn setup() -> HeadlessSetup {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("calibration");
-    HeadlessSetup {
-        arm: ArmConfig::builtin(),
-        sim: SimConfig::load_from_dir(&dir).unwrap(),
-        autonomy: AutonomyConfig::builtin(),
-        colors: ColorsConfig::load_from_dir(&dir).unwrap(),
-        referee: RefereeRules::builtin(),
-    }
+    HeadlessSetup::load(&ArmConfig::builtin(), &dir).unwrap()
 }
 
 /// Exact eyes for this test of the control flow (the detector has its own tests).

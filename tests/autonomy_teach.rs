@@ -5,25 +5,17 @@
 
 #![allow(clippy::unwrap_used)]
 
-use armlab::autonomy::AutonomyConfig;
 use armlab::autonomy::headless::HeadlessSetup;
 use armlab::autonomy::repeat::run_repeat;
 use armlab::autonomy::teach::{GripState, ReplaySpeed, TaughtPath, Waypoint, path_csv};
 use armlab::config::ArmConfig;
 use armlab::kinematics::{Elbow, Target};
-use armlab::sim::{LayoutRules, RefereeRules, SimConfig, TaskId, generate};
-use armlab::vision::ColorsConfig;
+use armlab::sim::{LayoutRules, TaskId, generate};
 use std::path::PathBuf;
 
 fn setup() -> HeadlessSetup {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("calibration");
-    HeadlessSetup {
-        arm: ArmConfig::builtin(),
-        sim: SimConfig::load_from_dir(&dir).unwrap(),
-        autonomy: AutonomyConfig::builtin(),
-        colors: ColorsConfig::load_from_dir(&dir).unwrap(),
-        referee: RefereeRules::builtin(),
-    }
+    HeadlessSetup::load(&ArmConfig::builtin(), &dir).unwrap()
 }
 
 /// What an operator teaches: above each hole, the closed fingertips down into it (half its

@@ -15,19 +15,19 @@ use armlab::arm::{ArmCommand, ArmTelemetry};
 use armlab::autonomy::headless::{HeadlessRun, HeadlessSetup, Rig};
 use armlab::autonomy::pilot::{Eyes, Pilot, PilotEvent, PilotRequest};
 use armlab::autonomy::teach::TaughtPath;
-use armlab::autonomy::{AutonomyConfig, Percept, SeenBlock};
+use armlab::autonomy::{Percept, SeenBlock};
 use armlab::clock::Clock;
 use armlab::config::{ArmConfig, atomic_write};
 use armlab::kinematics::Joint;
 use armlab::sim::bus::SimFaults;
-use armlab::sim::{RefereeRules, RunFacts, SharedWorld, SimConfig, TaskId, referee};
+use armlab::sim::{RefereeRules, RunFacts, SharedWorld, TaskId, referee};
 use armlab::tui::app::{App, Effect, Msg, Saved, SimRequest};
 use armlab::tui::effects::list_paths;
 use armlab::tui::screen::Screen;
 use armlab::tui::theme::Theme;
 use armlab::tui::view;
 use armlab::tui::vision_setup::VisionSetup;
-use armlab::vision::{BlockColor, ColorsConfig};
+use armlab::vision::BlockColor;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -36,13 +36,7 @@ use std::sync::mpsc;
 
 fn setup() -> HeadlessSetup {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("calibration");
-    HeadlessSetup {
-        arm: ArmConfig::builtin(),
-        sim: SimConfig::load_from_dir(&dir).unwrap(),
-        autonomy: AutonomyConfig::builtin(),
-        colors: ColorsConfig::load_from_dir(&dir).unwrap(),
-        referee: RefereeRules::builtin(),
-    }
+    HeadlessSetup::load(&ArmConfig::builtin(), &dir).unwrap()
 }
 
 /// Exact eyes (see the module docs).

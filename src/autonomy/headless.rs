@@ -54,6 +54,23 @@ pub struct HeadlessSetup {
     pub referee: RefereeRules,
 }
 
+impl HeadlessSetup {
+    /// The simulator, autonomy, colour and referee files of calibration directory `dir`,
+    /// for `arm`.
+    pub fn load(
+        arm: &ArmConfig,
+        dir: &std::path::Path,
+    ) -> Result<Self, crate::config::ConfigError> {
+        Ok(HeadlessSetup {
+            arm: arm.clone(),
+            sim: SimConfig::load_from_dir(dir)?,
+            autonomy: super::AutonomyConfig::load_from_dir(dir)?,
+            colors: crate::vision::ColorsConfig::load_from_dir(dir)?,
+            referee: crate::sim::RefereeRules::load_from_dir(dir)?,
+        })
+    }
+}
+
 /// What to run.
 #[derive(Debug, Clone)]
 pub struct HeadlessRun {

@@ -3,11 +3,9 @@
 
 use super::CliError;
 use super::bus::FaultArgs;
-use crate::autonomy::AutonomyConfig;
 use crate::autonomy::headless::{HeadlessRun, HeadlessSetup, run_headless};
 use crate::config::ArmConfig;
-use crate::sim::{RefereeRules, SimConfig, TaskId};
-use crate::vision::ColorsConfig;
+use crate::sim::TaskId;
 use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
@@ -41,13 +39,7 @@ pub struct TaskArgs {
 
 /// Loads what a headless run needs from the calibration directory.
 pub fn setup(arm: &ArmConfig, dir: &Path) -> Result<HeadlessSetup, CliError> {
-    Ok(HeadlessSetup {
-        arm: arm.clone(),
-        sim: SimConfig::load_from_dir(dir)?,
-        autonomy: AutonomyConfig::load_from_dir(dir)?,
-        colors: ColorsConfig::load_from_dir(dir).map_err(|e| CliError::Usage(e.to_string()))?,
-        referee: RefereeRules::load_from_dir(dir)?,
-    })
+    Ok(HeadlessSetup::load(arm, dir)?)
 }
 
 /// `armlab task`.
