@@ -3,7 +3,7 @@
 //! whole joint move (51 sampled poses) clear. Every grasp and release plan runs thousands of
 //! these, so they set how fast a headless task runs.
 
-use armlab::autonomy::clearance::{motion_is_clear, pose_is_clear};
+use armlab::autonomy::clearance::{Holding, motion_is_clear, pose_is_clear};
 use armlab::autonomy::motion::joint_move;
 use armlab::autonomy::{Percept, SeenBlock};
 use armlab::config::ArmConfig;
@@ -58,12 +58,12 @@ fn clearance(c: &mut Criterion) {
     let above = pose(120.0, 50.0, 80.0);
     let nobody = |_: &SeenBlock| false;
     c.bench_function("planning/pose_is_clear_8_blocks", |b| {
-        b.iter(|| pose_is_clear(&kin, black_box(&above), &p, 15.0, false, &nobody))
+        b.iter(|| pose_is_clear(&kin, black_box(&above), &p, 15.0, Holding::Nothing, &nobody))
     });
     let there = pose(-120.0, 50.0, 80.0);
     let m = joint_move(&above, &there, &arm.max_speed_rad_s(), 1.0);
     c.bench_function("planning/motion_is_clear_8_blocks", |b| {
-        b.iter(|| motion_is_clear(&kin, black_box(&m), &p, 15.0, true, &nobody))
+        b.iter(|| motion_is_clear(&kin, black_box(&m), &p, 15.0, Holding::AT_TIP, &nobody))
     });
 }
 

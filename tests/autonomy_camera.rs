@@ -67,3 +67,66 @@ fn task_1_rides_out_bus_faults_and_camera_noise_and_reports_them() {
     assert!(count("bad replies") > 100, "{bus}");
     assert!(count("retries") > 100, "{bus}");
 }
+
+/// A pyramid's bottom row as the camera sees it: six touching blocks of six colours laid out
+/// from 85 mm to 285 mm from the base. Depth sees them as one top face, which only their
+/// colours split; its inner end touches the arm standing at the look pose. Each block is
+/// found where it stands (before, the face beside the arm was judged by each colour's share
+/// of the whole row, and the whole row was dropped).
+#[test]
+fn a_row_of_touching_blocks_reaching_the_arm_is_seen_block_by_block() {
+    use armlab::autonomy::headless::Rig;
+    use armlab::sim::{BlockColour, Layout, PlacedBlock};
+    let run = HeadlessRun {
+        task: TaskId::Pyramid,
+        seed: 1,
+        faults: SimFaults::default(),
+        extra_camera_noise: 0.0,
+        blackout: false,
+        max_sim_s: 10.0,
+    };
+    let theta = 60f64.to_radians();
+    let colours = [
+        BlockColour::Pink,
+        BlockColour::Green,
+        BlockColour::Orange,
+        BlockColour::Yellow,
+        BlockColour::Blue,
+        BlockColour::Red,
+    ];
+    let blocks: Vec<PlacedBlock> = colours
+        .iter()
+        .enumerate()
+        .map(|(k, &colour)| {
+            let r = 285.0 - 40.0 * k as f64;
+            PlacedBlock {
+                colour,
+                x_mm: r * theta.cos(),
+                y_mm: r * theta.sin(),
+                z_mm: 19.0,
+                yaw_deg: 60.0,
+            }
+        })
+        .collect();
+    let layout = Layout {
+        task: Some(TaskId::Pyramid),
+        seed: Some(1),
+        blocks: blocks.clone(),
+        holes: Vec::new(),
+    };
+    let mut rig = Rig::with_layout(&setup(), &run, &layout).unwrap();
+    rig.clock.advance(0.2);
+    let seen = rig.look().unwrap();
+    for b in &blocks {
+        let found = seen.blocks.iter().find(|s| {
+            BlockColour::ALL[s.color.index()] == b.colour
+                && s.distance_xy(b.x_mm, b.y_mm) < 5.0
+                && s.level == 1
+        });
+        assert!(
+            found.is_some(),
+            "{:?} not seen where it stands: {seen:#?}",
+            b.colour
+        );
+    }
+}

@@ -393,7 +393,7 @@ fn reach_table() {
     }
 }
 
-/// Survey: `SURVEY_TASK=2 SURVEY_SEEDS=1-20 cargo test --release --test autonomy_motion survey -- --ignored --nocapture`
+/// Survey (`SURVEY_LOG=1` for the transitions): `SURVEY_TASK=2 SURVEY_SEEDS=1-20 cargo test --release --test autonomy_motion survey -- --ignored --nocapture`
 #[test]
 #[ignore]
 fn survey() {
@@ -419,7 +419,14 @@ fn survey() {
             blackout: false,
             max_sim_s: 400.0,
         };
-        let o = run_headless_with_eyes(&setup(), &runcfg, &mut oracle, |_| {}).unwrap();
+        // SURVEY_LOG=1 prints every transition.
+        let log = std::env::var("SURVEY_LOG").is_ok();
+        let o = run_headless_with_eyes(&setup(), &runcfg, &mut oracle, |t| {
+            if log {
+                println!("{t}");
+            }
+        })
+        .unwrap();
         let r = &o.report;
         ok += r.success as u32;
         println!(

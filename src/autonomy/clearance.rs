@@ -38,6 +38,31 @@ const BOARD_MARGIN_MM: f64 = 0.5;
 /// Vertical margin kept above a block's top, mm.
 const HAZARD_MARGIN_MM: f64 = 12.0;
 
+/// What the fingers hold, for the clearance tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Holding {
+    /// Nothing: the fingers are open.
+    Nothing,
+    /// A block closed in the fingers, its centre this far from the tip in the tool's frame,
+    /// mm: zero when it was taken at its centre, lower down the fingers when it was taken
+    /// above it.
+    Block(Vector3<f64>),
+}
+
+impl Holding {
+    /// A block held at its centre.
+    pub const AT_TIP: Holding = Holding::Block(Vector3::new(0.0, 0.0, 0.0));
+
+    fn is_block(self) -> bool {
+        matches!(self, Holding::Block(_))
+    }
+}
+
+/// How far the fingertips can be from a joint's axis, mm (for spacing the samples of a
+/// motion), and the largest step between two samples there, mm.
+const REACH_LEVER_MM: f64 = 360.0;
+const MAX_SAMPLE_STEP_MM: f64 = 8.0;
+
 /// A point of the arm and how thick the arm is there, mm.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ArmPoint {
@@ -161,12 +186,12 @@ pub fn closed_fingers_clear(
 }
 
 /// Points along the arm for joint angles `q`: the links' centre lines, the two fingers
-/// (open, or closed on a block when `holding`), and the held block.
+/// (open, or closed on a block when `holding` one), and the held block.
 pub fn arm_points(
     kin: &Kinematics,
     q: &JointVector,
     finger_past_tip_mm: f64,
-    holding: bool,
+    holding: Holding,
 ) -> Vec<ArmPoint> {
     let frames = kin.chain.frames(q);
     let origin = |i: usize| {
@@ -205,14 +230,19 @@ pub fn arm_points(
             PALM_RADIUS_MM,
         );
     }
-    let offset = if holding {
+    let offset = if holding.is_block() {
         CLOSED_FINGER_OFFSET_MM
     } else {
         OPEN_FINGER_OFFSET_MM
     };
     finger_points(&mut pts, &hand, tip, finger_past_tip_mm, offset);
-    if holding {
-        // The held block, centred on the tip, upright (it was picked up upright and is put
+    if let Holding::Block(in_tool) = holding {
+        // Where its centre is: the tool's axes are the frame's first three columns.
+        let centre = match frames.last() {
+            Some(t) => tip + t.fixed_view::<3, 3>(0, 0) * in_tool,
+            None => tip,
+        };
+        // The held block, centred there, upright (it was picked up upright and is put
         // down at the pitch it was picked at) with two faces on the fingers: the points of
         // its surface on a 3 x 3 x 3 lattice (a neighbour 4 mm away is then no collision, as
         // it would be with a ball around the block).
@@ -233,7 +263,7 @@ pub fn arm_points(
                     let d = (closing * i + up * j + across * k)
                         * (BLOCK_HALF_MM - HELD_POINT_RADIUS_MM);
                     pts.push(ArmPoint {
-                        at: tip + d,
+                        at: centre + d,
                         radius_mm: HELD_POINT_RADIUS_MM,
                     });
                 }
@@ -297,7 +327,7 @@ pub fn pose_is_clear(
     q: &JointVector,
     percept: &Percept,
     finger_past_tip_mm: f64,
-    holding: bool,
+    holding: Holding,
     lifted: &dyn Fn(&SeenBlock) -> bool,
 ) -> bool {
     let pts = arm_points(kin, q, finger_past_tip_mm, holding);
@@ -319,10 +349,18 @@ pub fn motion_is_clear(
     m: &Motion,
     percept: &Percept,
     finger_past_tip_mm: f64,
-    holding: bool,
+    holding: Holding,
     ignore: &dyn Fn(&SeenBlock) -> bool,
 ) -> bool {
-    let n = 50;
+    // Samples no farther apart than a few millimetres at the fingers: a fast swing covers
+    // a block's width between two samples 2 % apart.
+    let travel_rad = match (m.sample(kin, 0.0), m.sample(kin, m.duration_s())) {
+        (Ok(a), Ok(b)) => (0..crate::kinematics::Joint::Roll.index())
+            .map(|i| (b.position_rad[i] - a.position_rad[i]).abs())
+            .fold(0.0, f64::max),
+        _ => 0.0,
+    };
+    let n = ((travel_rad * REACH_LEVER_MM / MAX_SAMPLE_STEP_MM).ceil() as usize).max(50);
     (0..=n).all(|k| {
         m.sample(kin, m.duration_s() * k as f64 / n as f64)
             .is_ok_and(|s| {
@@ -350,7 +388,7 @@ pub fn safe_path(
     scale: f64,
     percept: &Percept,
     finger_past_tip_mm: f64,
-    holding: bool,
+    holding: Holding,
     ignore: &dyn Fn(&SeenBlock) -> bool,
 ) -> Option<Vec<Motion>> {
     let direct = joint_move(from, to, max_speed, scale);
@@ -430,7 +468,14 @@ mod tests {
             &lifted
         ));
         // Open, the fingers pass beside its corners.
-        assert!(pose_is_clear(&kin, &at_centre, &p, 15.0, false, &lifted));
+        assert!(pose_is_clear(
+            &kin,
+            &at_centre,
+            &p,
+            15.0,
+            Holding::Nothing,
+            &lifted
+        ));
         // A turned neighbour beside the block on the board: its corner reaches under the
         // closed fingers; square to them, it does not.
         let on_board = grasp_pose(&kin, BLOCK_MM / 2.0);
@@ -446,5 +491,25 @@ mod tests {
                 "neighbour turned {yaw_deg} deg"
             );
         }
+    }
+
+    #[test]
+    fn a_block_held_above_its_centre_hangs_lower_down_the_fingers() {
+        let kin = ArmConfig::builtin().kinematics();
+        // Pointing down over a block on the board, the tip 35 mm above its top.
+        let below = block(BlockColor::Blue, 150.0, 0.0, 1, 0.0);
+        let p = Percept {
+            time_s: 0.0,
+            blocks: vec![below],
+        };
+        let q = grasp_pose(&kin, BLOCK_MM + 35.0);
+        let nobody = |_: &SeenBlock| false;
+        // Held at its centre the block's bottom is 19 mm under the tip: clear, with the
+        // margin kept above a top.
+        assert!(pose_is_clear(&kin, &q, &p, 15.0, Holding::AT_TIP, &nobody));
+        // Taken 12 mm above its centre, it hangs 12 mm lower (down the tool's axis, which
+        // points down): then it is not.
+        let lower = Holding::Block(Vector3::new(12.0, 0.0, 0.0));
+        assert!(!pose_is_clear(&kin, &q, &p, 15.0, lower, &nobody));
     }
 }

@@ -101,6 +101,9 @@ pub fn min_tip_z_mm(pitch_rad: f64, finger_past_tip_mm: f64) -> f64 {
     finger_past_tip_mm * pitch_rad.sin().max(0.0) + 2.0
 }
 
+/// How far inside its limits each arm joint stays along a straight descent or lift, rad.
+pub const LINE_LIMIT_MARGIN_RAD: f64 = 0.25 * std::f64::consts::PI / 180.0;
+
 /// What the planner needs to know.
 #[derive(Debug, Clone)]
 pub struct Planner {
@@ -140,6 +143,32 @@ impl Planner {
                 pitch_deg: pitch_rad.to_degrees(),
             })?;
         Ok((q, roll))
+    }
+
+    /// Whether the arm joints at `q` stay [`LINE_LIMIT_MARGIN_RAD`] inside their limits: a
+    /// straight line is checked every few millimetres, and between two checks a joint
+    /// turning back near its limit could pass it.
+    fn keeps_off_limits(&self, q: &JointVector, pitch_rad: f64) -> Result<(), IkError> {
+        let l = &self.kin.limits;
+        for j in [Joint::Shoulder, Joint::Elbow, Joint::Wrist] {
+            let (i, a) = (j.index(), q[j.index()]);
+            let (lo, hi) = (
+                l.min_rad[i] + LINE_LIMIT_MARGIN_RAD,
+                l.max_rad[i] - LINE_LIMIT_MARGIN_RAD,
+            );
+            if a < lo || a > hi {
+                return Err(IkError::OutOfLimit {
+                    limit: crate::kinematics::limits::OutOfLimit {
+                        joint: j,
+                        requested_deg: a.to_degrees(),
+                        limit_deg: if a < lo { lo } else { hi }.to_degrees(),
+                    },
+                    elbow: Elbow::Up,
+                    pitch_deg: pitch_rad.to_degrees(),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// A vertical access to `tip`: the first pitch in `pitches_deg` (then, when `search`, the
@@ -201,6 +230,7 @@ impl Planner {
                     let line = (0..=n).try_for_each(|k| {
                         let p = tip + Vector3::new(0.0, 0.0, h * k as f64 / n as f64);
                         let (q, _) = self.solve_at(p, pitch, &|_| roll, &at_rad)?;
+                        self.keeps_off_limits(&q, pitch)?;
                         // Every few samples: does the arm stay off the other blocks?
                         if k % 3 == 0 && !clear(&q) {
                             blocked = true;

@@ -3,7 +3,7 @@
 //! looking again, and stops at once on abort, E-stop, servo fault or a camera that stops.
 //! It sees the world only through the arm's telemetry and the detector's percepts.
 
-use super::clearance::safe_path;
+use super::clearance::{Holding, safe_path};
 use super::config::AutonomyConfig;
 use super::motion::{Motion, joint_move, line_move};
 use super::planner::{Access, PlanError, Planner, closing_yaw, wrap_quarter};
@@ -75,6 +75,9 @@ struct Plan {
     mv: Move,
     pick: Access,
     place: Access,
+    /// Where the held block's centre is from the tip, in the tool's frame, mm (lower down
+    /// the fingers when it was taken above its centre).
+    held_in_tool_mm: Vector3<f64>,
 }
 
 /// Grip wanted.
@@ -119,6 +122,20 @@ fn tool_rotation(kin: &crate::kinematics::Kinematics, q: &JointVector) -> nalgeb
 /// arm leaning away one way then the other, so that the board around the base, which the
 /// arm standing up hides from the camera above, is in view.
 const LEANING_LOOKS_DEG: [f64; 2] = [-60.0, 60.0];
+
+/// Lifts straight up from the start, mm, tried as the first waypoints of a way round blocks.
+const LIFTS_BEFORE_TRANSIT_MM: [f64; 2] = [60.0, 120.0];
+
+/// How far above the place the fingers rise after a release before the arm swings away, mm
+/// (open, they reach 15 mm past the tip and the block stands 19 mm above its centre).
+const RETREAT_CLEAR_MM: f64 = 45.0;
+
+/// Pitch changes tried for those lifts, nearest first, degrees.
+const LIFT_PITCH_CHANGES_DEG: [f64; 7] = [0.0, 10.0, -10.0, 20.0, -20.0, 30.0, -30.0];
+
+/// At most this many blocks are tried by way of a relay for one step (see
+/// [`TaskRun::plan_with_alternatives`]).
+const MAX_RELAYED_CANDIDATES: usize = 3;
 
 /// Whether `s` is the block `b` as seen before (same colour, within 5 mm).
 fn is_same_block(s: &SeenBlock, b: &SeenBlock) -> bool {
@@ -454,7 +471,33 @@ impl TaskRun {
         let mut look = self.look_now_rad;
         look[Joint::Grip.index()] = from[Joint::Grip.index()];
         let here = self.planner.kin.forward(from);
-        self.path(from, &look, (here.x_mm, here.y_mm), false, &|_| false)
+        self.path(
+            from,
+            &look,
+            (here.x_mm, here.y_mm),
+            Holding::Nothing,
+            &|_| false,
+        )
+    }
+
+    /// The pose with the tip straight above where it is at `from`, at height `z_mm`: at the
+    /// same pitch, or the nearest the arm reaches up there.
+    fn lifted(&self, from: &JointVector, z_mm: f64) -> Option<JointVector> {
+        let kin = &self.planner.kin;
+        let start = kin.forward(from);
+        let t = Target {
+            x_mm: start.x_mm,
+            y_mm: start.y_mm,
+            z_mm,
+        };
+        LIFT_PITCH_CHANGES_DEG.iter().find_map(|d| {
+            let pitch = start.pitch_rad + d.to_radians();
+            (0.0..=std::f64::consts::FRAC_PI_2)
+                .contains(&pitch)
+                .then(|| kin.inverse(t, pitch, Elbow::Up, from).ok())
+                .flatten()
+                .map(|s| s.with_rest(from))
+        })
     }
 
     /// A pose high above a point (as high as the arm reaches, up to 320 mm), tool pointing as
@@ -483,7 +526,7 @@ impl TaskRun {
         from: &JointVector,
         to: &JointVector,
         from_xy: (f64, f64),
-        holding: bool,
+        holding: Holding,
         ignore: &dyn Fn(&SeenBlock) -> bool,
     ) -> Vec<Motion> {
         let scale = self.cfg.speed.transit_scale;
@@ -493,6 +536,12 @@ impl TaskRun {
         let kin = &self.planner.kin;
         let dest = kin.forward(to);
         let mut via = Vec::new();
+        // From low down among blocks, straight up first (a swing from there sweeps the
+        // fingers sideways along the board).
+        let start = kin.forward(from);
+        for lift_mm in LIFTS_BEFORE_TRANSIT_MM {
+            via.extend(self.lifted(from, start.z_mm + lift_mm));
+        }
         via.extend(self.high_above(dest.x_mm, dest.y_mm, to));
         via.extend(self.high_above(from_xy.0, from_xy.1, from));
         let mut look = self.look_rad;
@@ -593,8 +642,7 @@ impl TaskRun {
                         self.go(State::Done, now, "the goal is reached");
                     }
                     Ok(Some(mv)) => match self
-                        .plan_move(&mv)
-                        .or_else(|e| self.relay(&mv, &percept).ok_or(e))
+                        .plan_with_alternatives(&mv, &percept)
                         .map(|plan| (plan, false))
                         .or_else(|e| self.clear_the_way(&mv, &percept, e).map(|p| (p, true)))
                     {
@@ -654,7 +702,7 @@ impl TaskRun {
                         &from,
                         &plan.pick.above_rad,
                         (here.x_mm, here.y_mm),
-                        false,
+                        Holding::Nothing,
                         &|_| false,
                     );
                     self.start_motions(now, ms);
@@ -737,7 +785,7 @@ impl TaskRun {
                         &plan.pick.above_rad,
                         &plan.place.above_rad,
                         (pick.x_mm, pick.y_mm),
-                        true,
+                        Holding::Block(plan.held_in_tool_mm),
                         &|b| is_same_block(b, &pick),
                     );
                     self.start_motions(now, motions);
@@ -776,8 +824,20 @@ impl TaskRun {
             State::Retreat => {
                 if self.motions.is_empty() {
                     let plan = self.plan.clone().ok_or("no plan")?;
-                    let m = self.way_up(&plan.place)?;
-                    self.start_motions(now, vec![m]);
+                    let mut ms = vec![self.way_up(&plan.place)?];
+                    // Out of a short approach the open fingers still straddle the block just
+                    // put down: on up until they are clear of it before any swing.
+                    let clear_z = plan.place.at.tip_mm.z + RETREAT_CLEAR_MM;
+                    if plan.place.above.tip_mm.z < clear_z {
+                        let mut top = plan.place.above_rad;
+                        top[Joint::Grip.index()] = self.grip_rad();
+                        if let Some(mut up) = self.lifted(&top, clear_z) {
+                            up[Joint::Grip.index()] = self.grip_rad();
+                            let scale = self.cfg.speed.lift_scale;
+                            ms.push(joint_move(&top, &up, &self.max_speed, scale));
+                        }
+                    }
+                    self.start_motions(now, ms);
                 }
                 if self.run_motion(now, t, out)? {
                     self.go(State::CheckRelease, now, "clear of the block");
@@ -983,7 +1043,7 @@ impl TaskRun {
                         let at_grasp =
                             (planner.kin.forward(q).z_mm - (pick_tip.z + grasp_above_mm)).abs()
                                 < 0.5;
-                        Self::clear_in(planner, seen, q, false, &lifted)
+                        Self::clear_in(planner, seen, q, Holding::Nothing, &lifted)
                             && (!at_grasp
                                 || seen.is_none_or(|p| {
                                     super::clearance::closed_fingers_clear(
@@ -1029,7 +1089,7 @@ impl TaskRun {
                         &|_| place_min,
                         &roll_of,
                         &|q| {
-                            Self::clear_holding_in(planner, seen, q, &b, &|s| {
+                            Self::clear_holding_in(planner, seen, q, &b, in_tool, &|s| {
                                 s.distance_xy(p.x_mm, p.y_mm) < BLOCK_MM * 0.6
                             })
                         },
@@ -1037,13 +1097,29 @@ impl TaskRun {
                     )
                 };
                 // Where the tip goes so that the block's centre lands on the place.
-                let placed = place_at(place_tip).and_then(|first| {
-                    if grasp_above_mm == 0.0 {
-                        return Ok(first);
+                // The tool's turn there depends only on the pitch and the place's azimuth (the
+                // roll is not in the tool frame): any solution at the place tells it.
+                let placed = if grasp_above_mm == 0.0 {
+                    place_at(place_tip)
+                } else {
+                    let t = crate::kinematics::Target {
+                        x_mm: place_tip.x,
+                        y_mm: place_tip.y,
+                        z_mm: place_tip.z,
+                    };
+                    let pitch = f64::from(place_pitch).to_radians();
+                    match planner.kin.inverse(t, pitch, Elbow::Up, &pick.at_rad) {
+                        Ok(s) => {
+                            let q = s.with_rest(&pick.at_rad);
+                            place_at(place_tip - tool_rotation(&planner.kin, &q) * in_tool)
+                        }
+                        // Out of reach there: the first try at the place says why.
+                        Err(_) => place_at(place_tip).and_then(|first| {
+                            let hang = tool_rotation(&planner.kin, &first.at_rad) * in_tool;
+                            place_at(place_tip - hang)
+                        }),
                     }
-                    let hang = tool_rotation(&planner.kin, &first.at_rad) * in_tool;
-                    place_at(place_tip - hang)
-                });
+                };
                 // Tilted, the fingers close level: the block lands with the yaw the place
                 // pose gives it, which must be near enough the one wanted.
                 let placed = placed.and_then(|place| {
@@ -1067,6 +1143,7 @@ impl TaskRun {
                             mv: mv.clone(),
                             pick,
                             place,
+                            held_in_tool_mm: in_tool,
                         });
                     }
                     Err(e) => {
@@ -1090,7 +1167,7 @@ impl TaskRun {
         planner: &Planner,
         seen: Option<&Percept>,
         q: &JointVector,
-        holding: bool,
+        holding: Holding,
         lowered: &dyn Fn(&SeenBlock) -> bool,
     ) -> bool {
         seen.is_none_or(|p| {
@@ -1105,13 +1182,14 @@ impl TaskRun {
         })
     }
 
-    /// Like [`Self::clear_in`] while holding `held`: the block in the hand is no longer where
-    /// it was seen.
+    /// Like [`Self::clear_in`] while holding `held` (its centre `held_in_tool_mm` from the
+    /// tip in the tool's frame): the block in the hand is no longer where it was seen.
     fn clear_holding_in(
         planner: &Planner,
         seen: Option<&Percept>,
         q: &JointVector,
         held: &SeenBlock,
+        held_in_tool_mm: Vector3<f64>,
         lowered: &dyn Fn(&SeenBlock) -> bool,
     ) -> bool {
         seen.is_none_or(|p| {
@@ -1129,10 +1207,43 @@ impl TaskRun {
                 q,
                 &rest,
                 planner.finger_past_tip_mm,
-                true,
+                Holding::Block(held_in_tool_mm),
                 lowered,
             )
         })
+    }
+
+    /// A plan for `mv` or, when every way to its block or place is blocked or out of reach,
+    /// for one of the task's alternatives (another block that does as well), straight or by
+    /// a relay; the error is `mv`'s own.
+    fn plan_with_alternatives(&self, mv: &Move, percept: &Percept) -> Result<Plan, PlanError> {
+        let first_error = match self.plan_move(mv) {
+            Ok(plan) => return Ok(plan),
+            Err(e) => e,
+        };
+        let others = self.logic.alternatives();
+        let mut tried = vec![(mv, first_error.clone())];
+        for other in &others {
+            match self.plan_move(other) {
+                Ok(plan) => return Ok(plan),
+                Err(e) => tried.push((other, e)),
+            }
+        }
+        // A relay: for the block first chosen whatever failed (it may be picked up at
+        // another pitch than the place needs), for the others only if the place failed. Each
+        // costs many plans, so only the first few are tried.
+        let place_failed = |m: &Move, e: &PlanError| {
+            !matches!(e, PlanError::Blocked { what } | PlanError::Unreachable { what, .. }
+                if *what == block_name(&m.pick))
+        };
+        tried
+            .iter()
+            .enumerate()
+            .filter(|(k, (m, e))| *k == 0 || place_failed(m, e))
+            .map(|(_, t)| t)
+            .take(MAX_RELAYED_CANDIDATES)
+            .find_map(|(m, _)| self.relay(m, percept))
+            .ok_or(first_error)
     }
 
     /// When a block cannot go straight to its place (picked at one pitch, it can only land at

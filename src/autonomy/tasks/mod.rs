@@ -76,6 +76,13 @@ pub trait TaskLogic: Send + std::fmt::Debug {
     /// goal is reached.
     fn next_move(&mut self, percept: &Percept) -> Result<Option<Move>, TaskError>;
 
+    /// Other moves that would serve the last [`TaskLogic::next_move`]'s step as well (another
+    /// block of a colour the step does not care about), best first: the runner tries them
+    /// when every way to the first block is blocked.
+    fn alternatives(&self) -> Vec<Move> {
+        Vec::new()
+    }
+
     /// Blocks in place and blocks in all, for the progress display.
     fn progress(&self) -> (usize, usize);
 

@@ -14,7 +14,7 @@ pub const LEVELS: usize = 6;
 /// Centre-to-centre spacing in a row, mm (a 2 mm gap; 5 mm is allowed).
 pub const SPACING_MM: f64 = BLOCK_MM + 2.0;
 /// Distance of the wall's middle from the base axis, mm.
-pub const WALL_CENTRE_MM: f64 = 178.0;
+pub const WALL_CENTRE_MM: f64 = 185.0;
 
 /// Task 5.
 #[derive(Debug, Default)]
@@ -38,13 +38,16 @@ pub fn pyramid_slots(theta: f64, centre_mm: f64) -> Vec<Slot> {
             } else {
                 vec![index[level - 1][i], index[level - 1][i + 1]]
             };
-            let pitches = match level {
-                0 => vec![90, 60, 50, 45, 0],
-                1 => vec![90, 70, 60, 50, 45],
-                2 => vec![90, 70, 60, 55, 50],
-                3 => vec![80, 70, 65, 60, 55, 50],
-                _ => vec![70, 60, 55, 50, 45, 40, 35],
+            // Steep first, in 5-degree steps down to where the hand would lie nearly level
+            // (the pitch search after these tries the shallowest first).
+            let steepest = match level {
+                0..=2 => 90,
+                3 => 80,
+                _ => 70,
             };
+            let pitches: Vec<i32> = std::iter::once(steepest)
+                .chain((20..=70).rev().step_by(5).filter(|&p| p < steepest))
+                .collect();
             slots.push(Slot {
                 x_mm: u.0 * along,
                 y_mm: u.1 * along,
@@ -94,16 +97,25 @@ impl TaskLogic for Pyramid {
                 .unwrap_or(0.0);
             let slots = pyramid_slots(best, WALL_CENTRE_MM);
             let mut s = Structure::new(slots, 6.0);
+            s.min_gap_mm = Some(SPACING_MM - BLOCK_MM);
             // Keep parked blocks off the whole strip, not only the slots.
             let u = (best.cos(), best.sin());
+            // Nothing lies beyond the outer end that the hand, reaching out from the base,
+            // could meet.
             let mut r = 60.0;
-            while r <= 300.0 {
+            while r <= WALL_CENTRE_MM + 100.0 {
                 s.keep_out.push((u.0 * r, u.1 * r, BLOCK_MM * 1.2));
                 r += 20.0;
             }
             self.goal = Some(s);
         }
         self.goal.as_mut().map_or(Ok(None), |g| g.next_move(p))
+    }
+
+    fn alternatives(&self) -> Vec<Move> {
+        self.goal
+            .as_ref()
+            .map_or_else(Vec::new, |g| g.alternatives().to_vec())
     }
 
     fn reserved(&self, x_mm: f64, y_mm: f64) -> bool {

@@ -7,6 +7,14 @@ use super::{Move, PlaceTarget, TaskError, park_spot};
 use crate::autonomy::scene::{BLOCK_MM, Percept, SeenBlock};
 use crate::vision::BlockColor;
 
+/// At most this many other blocks are offered for a slot when the first cannot be picked
+/// (each costs a whole plan that fails).
+pub const MAX_ALTERNATIVES: usize = 24;
+
+/// A slot moves at most this far off its place to keep its gap to a neighbour, mm (the
+/// referee allows 10 mm off the middle of the blocks below).
+pub const MAX_GAP_SHIFT_MM: f64 = 4.0;
+
 /// One place of the goal structure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Slot {
@@ -53,6 +61,13 @@ pub struct Structure {
     /// order among themselves): slots that can only be reached while their neighbours are
     /// still empty.
     pub lead: usize,
+    /// Gap to keep to a neighbour on the same level put down before, mm (None: the slots'
+    /// own places). A wall's blocks land a millimetre or two off; the next one, put down at
+    /// its nominal place, would be lowered onto its neighbour's side.
+    pub min_gap_mm: Option<f64>,
+    /// Other blocks that would do for the last move's slot as well, best first (see
+    /// [`super::TaskLogic::alternatives`]).
+    alternatives: Vec<Move>,
 }
 
 impl Structure {
@@ -66,6 +81,8 @@ impl Structure {
             keep_out: Vec::new(),
             any_order: false,
             lead: 0,
+            min_gap_mm: None,
+            alternatives: Vec::new(),
         }
     }
 
@@ -77,8 +94,31 @@ impl Structure {
         )
     }
 
-    /// Where a block for slot `i` goes: the middle of its supports as they really are.
+    /// Where a block for slot `i` goes: the middle of its supports as they really are, or
+    /// its nominal place; with [`Structure::min_gap_mm`], moved off a neighbour put down
+    /// before it that landed too close.
     pub fn target_xy(&self, i: usize) -> (f64, f64) {
+        let (mut x, mut y) = self.support_middle(i);
+        let Some(gap) = self.min_gap_mm else {
+            return (x, y);
+        };
+        let level = self.slots[i].level;
+        for j in 0..i {
+            let Some(f) = self.filled[j].filter(|_| self.slots[j].level == level) else {
+                continue;
+            };
+            let d = (x - f.x_mm).hypot(y - f.y_mm);
+            let want = BLOCK_MM + gap;
+            if d < want && d > 1e-6 {
+                let shift = (want - d).min(MAX_GAP_SHIFT_MM);
+                x += (x - f.x_mm) / d * shift;
+                y += (y - f.y_mm) / d * shift;
+            }
+        }
+        (x, y)
+    }
+
+    fn support_middle(&self, i: usize) -> (f64, f64) {
         let s = &self.slots[i];
         let known: Vec<(f64, f64)> = s
             .supports
@@ -103,6 +143,19 @@ impl Structure {
             && self.slots[i].color.is_none_or(|c| c == b.color)
     }
 
+    /// Whether a block seen is the block of a rightly filled slot (`ok`): it fits it, or it
+    /// stands on that slot's level near it, seen off its place only because the blocks put
+    /// on it hide part of its top (a slot whose block really moved off is not filled).
+    fn is_part(&self, b: &SeenBlock, ok: &[bool]) -> bool {
+        (0..self.slots.len()).any(|i| {
+            ok[i]
+                && (self.fits(i, b) || {
+                    let (x, y) = self.target_xy(i);
+                    b.level == self.slots[i].level && b.distance_xy(x, y) < BLOCK_MM * 0.75
+                })
+        })
+    }
+
     /// Whether a block seen is at or over any slot's footprint (part of, or in the way of,
     /// the structure).
     fn in_footprint(&self, b: &SeenBlock) -> bool {
@@ -114,6 +167,7 @@ impl Structure {
 
     /// Updates the filled slots from a look at the board.
     pub fn observe(&mut self, p: &Percept) {
+        let before = self.filled.clone();
         for i in 0..self.slots.len() {
             let (x, y) = self.target_xy(i);
             let seen: Vec<&SeenBlock> = p
@@ -134,16 +188,29 @@ impl Structure {
             }
             // Otherwise a higher block hides it: it keeps what was known.
         }
+        // A block seen in its slot stands on its supports, even where the block above hides
+        // them from the camera (half covered, a wall's block may not show at all): they keep
+        // what was known. Higher slots come later in build order.
+        for j in (0..self.slots.len()).rev() {
+            if self.filled[j].is_some() {
+                for &k in &self.slots[j].supports {
+                    if self.filled[k].is_none() {
+                        self.filled[k] = before[k];
+                    }
+                }
+            }
+        }
     }
 
-    fn wrong_here(&self, p: &Percept, filled_ok: &[bool]) -> Option<SeenBlock> {
+    fn wrong_here(&self, p: &Percept, filled_ok: &[bool]) -> Vec<SeenBlock> {
         // A block at a slot's footprint that is not that slot's rightful block, or a block in a
-        // kept-out area, is in the way: the highest such first.
+        // kept-out area, is in the way: the highest such first, then the nearest the base
+        // (which may stand in the way to those behind it).
         let mut wrong: Vec<SeenBlock> = p
             .tops()
             .into_iter()
             .filter(|b| {
-                let in_slot = (0..self.slots.len()).any(|i| filled_ok[i] && self.fits(i, b));
+                let in_slot = self.is_part(b, filled_ok);
                 let in_way = self.in_footprint(b)
                     || self
                         .keep_out
@@ -152,8 +219,12 @@ impl Structure {
                 in_way && !in_slot
             })
             .collect();
-        wrong.sort_by(|a, b| b.top_z_mm.total_cmp(&a.top_z_mm));
-        wrong.into_iter().next()
+        wrong.sort_by(|a, b| {
+            b.level
+                .cmp(&a.level)
+                .then(a.x_mm.hypot(a.y_mm).total_cmp(&b.x_mm.hypot(b.y_mm)))
+        });
+        wrong
     }
 
     fn slot_points(&self) -> Vec<(f64, f64)> {
@@ -200,6 +271,11 @@ impl Structure {
         })
     }
 
+    /// Other blocks that would do for the last move's slot as well, best first.
+    pub fn alternatives(&self) -> &[Move] {
+        &self.alternatives
+    }
+
     /// The next move towards the structure, or `None` when every slot is filled.
     pub fn next_move(&mut self, p: &Percept) -> Result<Option<Move>, TaskError> {
         self.observe(p);
@@ -208,7 +284,15 @@ impl Structure {
         for i in 0..self.slots.len() {
             ok[i] = self.filled[i].is_some() && self.slots[i].supports.iter().all(|&k| ok[k]);
         }
-        if let Some(b) = self.wrong_here(p, &ok) {
+        self.alternatives.clear();
+        let wrong = self.wrong_here(p, &ok);
+        if let Some((&b, others)) = wrong.split_first() {
+            // The others are parked first if this one cannot be reached.
+            self.alternatives = others
+                .iter()
+                .take(MAX_ALTERNATIVES)
+                .filter_map(|&o| self.park(p, o, "move").ok())
+                .collect();
             return self.park(p, b, "move").map(Some);
         }
         let Some(first_empty) = (0..self.slots.len()).find(|&i| !ok[i]) else {
@@ -218,21 +302,35 @@ impl Structure {
         let tops: Vec<SeenBlock> = p
             .tops()
             .into_iter()
-            .filter(|b| !(0..self.slots.len()).any(|i| ok[i] && self.fits(i, b)))
+            .filter(|b| !self.is_part(b, &ok))
             .collect();
-        let best_for = |i: usize| -> Option<SeenBlock> {
+        // The blocks that would do for slot `i`, best first: taller stacks first (unstacking
+        // as it goes), then the nearest.
+        let ranked_for = |i: usize| -> Vec<SeenBlock> {
             let slot = &self.slots[i];
             let (tx, ty) = self.target_xy(i);
-            tops.iter()
+            let mut fit: Vec<SeenBlock> = tops
+                .iter()
                 .filter(|b| slot.color.is_none_or(|c| c == b.color))
-                // Taller stacks first (unstacking as it goes), then the nearest.
-                .max_by(|a, b| {
-                    (a.level, -a.distance_xy(tx, ty))
-                        .partial_cmp(&(b.level, -b.distance_xy(tx, ty)))
-                        .unwrap_or(std::cmp::Ordering::Equal)
-                })
                 .copied()
+                .collect();
+            // The camera sees a row of touching blocks on one level as one top face that
+            // only their colours split: where the slot takes any colour, first one that the
+            // blocks already on its level do not have.
+            let beside: Vec<BlockColor> = (0..self.slots.len())
+                .filter(|&j| j != i && self.slots[j].level == slot.level)
+                .filter_map(|j| self.filled[j])
+                .map(|f| f.color)
+                .collect();
+            let unlike = |b: &SeenBlock| slot.color.is_some() || !beside.contains(&b.color);
+            fit.sort_by(|a, b| {
+                (unlike(b), b.level, -b.distance_xy(tx, ty))
+                    .partial_cmp(&(unlike(a), a.level, -a.distance_xy(tx, ty)))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            });
+            fit
         };
+        let best_for = |i: usize| ranked_for(i).first().copied();
         let (target, wanted) = if self.any_order {
             // Any empty slot whose supports stand and whose block is in sight (a lead slot
             // while any is empty); the block from the highest level first, then slot order.
@@ -265,25 +363,35 @@ impl Structure {
         } else {
             0.0
         };
+        let to_slot = |b: SeenBlock| Move {
+            pick: b,
+            place: PlaceTarget {
+                x_mm: tx,
+                y_mm: ty,
+                support_z_mm: support_z,
+                yaw_rad: slot.yaw_rad,
+                yaw_must_match: slot.yaw_must_match,
+                pitches_deg: slot.pitches_deg.clone(),
+            },
+            purpose: format!(
+                "{:?} to slot {} (level {})",
+                b.color,
+                target + 1,
+                slot.level
+            )
+            .to_lowercase(),
+        };
+        self.alternatives = match wanted {
+            Some(w) => ranked_for(target)
+                .into_iter()
+                .filter(|b| b != &w)
+                .take(MAX_ALTERNATIVES)
+                .map(to_slot)
+                .collect(),
+            None => Vec::new(),
+        };
         match wanted {
-            Some(b) => Ok(Some(Move {
-                pick: b,
-                place: PlaceTarget {
-                    x_mm: tx,
-                    y_mm: ty,
-                    support_z_mm: support_z,
-                    yaw_rad: slot.yaw_rad,
-                    yaw_must_match: slot.yaw_must_match,
-                    pitches_deg: slot.pitches_deg.clone(),
-                },
-                purpose: format!(
-                    "{:?} to slot {} (level {})",
-                    b.color,
-                    target + 1,
-                    slot.level
-                )
-                .to_lowercase(),
-            })),
+            Some(b) => Ok(Some(to_slot(b))),
             None => {
                 // The block needed is hidden under a stack: take the tallest stack's top off.
                 let color = slot.color.unwrap_or(BlockColor::Black);
@@ -362,5 +470,114 @@ mod tests {
         assert_eq!(mv.pick.color, BlockColor::Blue);
         assert!(mv.purpose.contains("out of the way"), "{}", mv.purpose);
         assert!((mv.place.x_mm + 110.0).hypot(mv.place.y_mm + 10.0) > BLOCK_MM * 1.5);
+    }
+
+    /// A pyramid wall along +x (centre 185 mm), with exact looks at what stands in it.
+    fn wall() -> Structure {
+        let mut s = Structure::new(super::super::pyramid::pyramid_slots(0.0, 185.0), 6.0);
+        s.min_gap_mm = Some(2.0);
+        s
+    }
+
+    fn look(blocks: Vec<SeenBlock>) -> Percept {
+        Percept {
+            time_s: 0.0,
+            blocks,
+        }
+    }
+
+    #[test]
+    fn any_colour_slot_offers_the_other_blocks_as_alternatives_unlike_colours_first() {
+        let mut s = wall();
+        // The first slot (285 mm) filled by a red block; three blocks to choose from.
+        let p = look(vec![
+            seen(BlockColor::Red, 285.0, 0.0, 1),
+            seen(BlockColor::Red, 100.0, 150.0, 1),
+            seen(BlockColor::Blue, 100.0, -150.0, 1),
+            seen(BlockColor::Green, -150.0, 100.0, 1),
+        ]);
+        let mv = s.next_move(&p).unwrap().unwrap();
+        assert!(mv.purpose.contains("slot 2"), "{}", mv.purpose);
+        // Red is nearest, but a second red on the row would merge with the first for the
+        // camera: it comes last.
+        assert_ne!(mv.pick.color, BlockColor::Red, "{mv:?}");
+        let others: Vec<BlockColor> = s.alternatives().iter().map(|m| m.pick.color).collect();
+        assert_eq!(others.len(), 2, "{others:?}");
+        assert_eq!(others.last(), Some(&BlockColor::Red), "{others:?}");
+        assert!(
+            s.alternatives()
+                .iter()
+                .all(|m| m.purpose.contains("slot 2") && m.place == mv.place)
+        );
+    }
+
+    #[test]
+    fn the_other_blocks_in_the_way_are_offered_when_the_first_cannot_be_parked() {
+        let mut s = wall();
+        let p = look(vec![
+            seen(BlockColor::Red, 200.0, 5.0, 1),
+            seen(BlockColor::Blue, 120.0, -4.0, 1),
+            seen(BlockColor::Green, -150.0, 100.0, 1),
+        ]);
+        let mv = s.next_move(&p).unwrap().unwrap();
+        // Both stand in the wall's strip; the one nearer the base first.
+        assert_eq!(mv.pick.color, BlockColor::Blue, "{mv:?}");
+        assert!(mv.purpose.contains("out of the way"));
+        let others: Vec<BlockColor> = s.alternatives().iter().map(|m| m.pick.color).collect();
+        assert_eq!(others, vec![BlockColor::Red]);
+    }
+
+    #[test]
+    fn a_slot_keeps_its_gap_to_a_neighbour_that_landed_too_close_within_limits() {
+        let mut s = wall();
+        // Slot 1 at 285 mm; its block landed 3 mm inwards, then 10 mm inwards.
+        s.observe(&look(vec![seen(BlockColor::Red, 282.0, 0.0, 1)]));
+        let (x, y) = s.target_xy(1);
+        assert!((x - 242.0).abs() < 1e-9 && y.abs() < 1e-9, "{x} {y}");
+        let mut s = wall();
+        s.observe(&look(vec![seen(BlockColor::Red, 280.0, 0.0, 1)]));
+        let (x, _) = s.target_xy(1);
+        assert!(
+            (x - (245.0 - MAX_GAP_SHIFT_MM)).abs() < 1e-9,
+            "moved at most the limit: {x}"
+        );
+        // Without a gap to keep, the nominal place.
+        let mut s = wall();
+        s.min_gap_mm = None;
+        s.observe(&look(vec![seen(BlockColor::Red, 282.0, 0.0, 1)]));
+        assert!((s.target_xy(1).0 - 245.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_block_half_hidden_by_the_row_above_stays_part_of_the_wall() {
+        let mut s = wall();
+        // The bottom row's two outer blocks and the block on them, all seen.
+        let row = vec![
+            seen(BlockColor::Red, 285.0, 0.0, 1),
+            seen(BlockColor::Blue, 245.0, 0.0, 1),
+            seen(BlockColor::Green, 205.0, 0.0, 1),
+            seen(BlockColor::Pink, 165.0, 0.0, 1),
+            seen(BlockColor::Orange, 125.0, 0.0, 1),
+            seen(BlockColor::Yellow, 85.0, 0.0, 1),
+        ];
+        s.observe(&look(row.clone()));
+        assert_eq!(s.progress().0, 6);
+        // The block on the two outer ones hides the blue one and half the red one: the
+        // camera sees the red one 12 mm inwards of where it is and the blue one not at all.
+        let mut now: Vec<SeenBlock> = row[2..].to_vec();
+        now.push(seen(BlockColor::Violet, 265.0, 0.0, 2));
+        now.push(seen(BlockColor::Red, 297.0, 0.0, 1));
+        now.push(seen(BlockColor::Black, -150.0, 100.0, 1));
+        let p = look(now);
+        let mv = s.next_move(&p).unwrap().unwrap();
+        assert_eq!(s.progress().0, 7, "both stay filled under the violet one");
+        assert!(mv.purpose.contains("slot 8"), "{}", mv.purpose);
+        assert_ne!(mv.pick.color, BlockColor::Red, "not taken out of the wall");
+        assert!(
+            s.alternatives()
+                .iter()
+                .all(|m| m.pick.color != BlockColor::Red),
+            "nor offered"
+        );
     }
 }

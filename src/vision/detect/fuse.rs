@@ -242,10 +242,17 @@ fn face_candidates(
         let short = |s: &Shape| s.extents_px().iter().any(|e| *e < side - SHORT_BY_PX);
         // Beside the arm, only a face whose colour shows all of it, clearly and not black
         // (the arm is dark): the RGB camera may see the arm over part of what depth sees.
+        // (Of a face that touching blocks share, each colour's share of one block.)
+        let share = votes[color.index()] as f64
+            / if many {
+                expected_area.min(total)
+            } else {
+                total
+            };
         if face.beside_arm
             && (!certain
                 || color == BlockColor::Black
-                || votes[color.index()] as f64 / total < BESIDE_ARM_COLOR_FRACTION
+                || share < BESIDE_ARM_COLOR_FRACTION
                 || shape.as_ref().is_none_or(short))
         {
             continue;
