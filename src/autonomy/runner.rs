@@ -133,6 +133,11 @@ const RETREAT_CLEAR_MM: f64 = 45.0;
 /// Pitch changes tried for those lifts, nearest first, degrees.
 const LIFT_PITCH_CHANGES_DEG: [f64; 7] = [0.0, 10.0, -10.0, 20.0, -20.0, 30.0, -30.0];
 
+/// At most this many moves are planned in one planning step (the block first chosen, the
+/// others that would do, relays and blocks moved aside, each a full pitch search): past
+/// that, the way counts as blocked, so that a crowded board does not stall the run.
+const PLANS_PER_STEP: u32 = 150;
+
 /// At most this many blocks are tried by way of a relay for one step (see
 /// [`TaskRun::plan_with_alternatives`]).
 const MAX_RELAYED_CANDIDATES: usize = 3;
@@ -212,6 +217,8 @@ pub struct TaskRun {
     attempts_on_block: u32,
     /// Blocks moved aside in a row to clear the way for the task's next move.
     clearings: u32,
+    /// Plans still allowed in this planning step (see [`PLANS_PER_STEP`]).
+    plans_left: std::cell::Cell<u32>,
     /// Why the current descent stopped short (it touched something), once it has.
     touched: Option<String>,
     /// Backing off after a touch until the load has gone.
@@ -264,6 +271,7 @@ impl TaskRun {
             look_asked_s: None,
             attempts_on_block: 0,
             clearings: 0,
+            plans_left: std::cell::Cell::new(PLANS_PER_STEP),
             touched: None,
             backing_off: false,
             stopped_short: false,
@@ -591,8 +599,18 @@ impl TaskRun {
                     && self.motion_target.is_none()
                     && self.look_asked_s.is_none()
                 {
-                    let from = self.last_goal;
-                    let m = self.look_motions(&from);
+                    let mut m = Vec::new();
+                    let mut from = self.last_goal;
+                    // A grasp that touched something on the way down and failed: back up the
+                    // way it came before swinging to look (the fingers may be against a block).
+                    if self.stopped_short
+                        && let Some(plan) = self.plan.clone()
+                    {
+                        m.push(self.way_up(&plan.pick)?);
+                        from = plan.pick.above_rad;
+                        from[Joint::Grip.index()] = self.grip_rad();
+                    }
+                    m.extend(self.look_motions(&from));
                     self.start_motions(now, m);
                     self.motion_target = Some(self.look_now_rad);
                 }
@@ -632,6 +650,7 @@ impl TaskRun {
                 }
             }
             State::Plan => {
+                self.plans_left.set(PLANS_PER_STEP);
                 let percept = self
                     .percept
                     .clone()
@@ -985,7 +1004,29 @@ impl TaskRun {
     /// [`Self::plan_move`] with the board as `seen` (a relay plans its second move on the
     /// board as the first will leave it).
     fn plan_move_seeing(&self, mv: &Move, seen: Option<&Percept>) -> Result<Plan, PlanError> {
+        self.plan_move_telling(mv, seen).map_err(|(e, _)| e)
+    }
+
+    /// [`Self::plan_move_seeing`], telling with a failure whether the block could be picked up
+    /// at some pitch (then only its place failed; otherwise no other place will do).
+    fn plan_move_telling(
+        &self,
+        mv: &Move,
+        seen: Option<&Percept>,
+    ) -> Result<Plan, (PlanError, bool)> {
+        // A crowded board can make every way fail; each failed plan costs a full search.
+        let left = self.plans_left.get();
+        if left == 0 {
+            return Err((
+                PlanError::Blocked {
+                    what: block_name(&mv.pick),
+                },
+                true,
+            ));
+        }
+        self.plans_left.set(left - 1);
         let ap = &self.cfg.approach;
+        let mut picked = false;
         // Approach heights from the preferred one down, 10 mm at a time; each side cuts them
         // at its own minimum.
         let heights: Vec<f64> = {
@@ -1057,7 +1098,10 @@ impl TaskRun {
                     },
                     &self.last_goal,
                 ) {
-                    Ok(a) => a,
+                    Ok(a) => {
+                        picked = true;
+                        a
+                    }
                     Err(e) => {
                         // A pitch that reaches the block but whose way is blocked says more
                         // (moving a block aside may open it) than one that does not reach.
@@ -1155,10 +1199,13 @@ impl TaskRun {
                 }
             }
         }
-        Err(closest.unwrap_or(PlanError::BelowBoard {
-            what: place_name,
-            z_mm: place_tip.z,
-        }))
+        Err((
+            closest.unwrap_or(PlanError::BelowBoard {
+                what: place_name,
+                z_mm: place_tip.z,
+            }),
+            picked,
+        ))
     }
 
     /// Whether the arm at `q` stays off the blocks `seen` (those `lowered` accepts count
@@ -1270,6 +1317,7 @@ impl TaskRun {
         }
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
         let azimuth = |x: f64, y: f64| y.atan2(x);
+        let pick_fails = std::cell::Cell::new(false);
         candidates.into_iter().take(80).find_map(|(_, x, y)| {
             // Tilted, the fingers close across the arm's plane: a block that must land at a
             // yaw relative to its place's azimuth is put down at the same yaw relative to
@@ -1295,7 +1343,18 @@ impl TaskRun {
                 )
                 .to_lowercase(),
             };
-            let plan = self.plan_move_seeing(&first, Some(percept)).ok()?;
+            if pick_fails.get() {
+                return None;
+            }
+            let plan = match self.plan_move_telling(&first, Some(percept)) {
+                Ok(plan) => plan,
+                Err((_, picked)) => {
+                    // The block itself cannot be picked up (the pick is tried at every
+                    // pitch, whatever the spot): no other spot will do.
+                    pick_fails.set(!picked);
+                    return None;
+                }
+            };
             // The yaw it lands with at the relay: it keeps its yaw relative to the fingers.
             let kin = &self.planner.kin;
             let offset = grip_offset_rad(kin, &b, &plan.pick);
@@ -1372,8 +1431,11 @@ impl TaskRun {
                     purpose: format!("{:?} aside: it stands in the way to {what}", blocker.color)
                         .to_lowercase(),
                 };
-                if let Ok(plan) = self.plan_move_seeing(&aside, Some(percept)) {
-                    return Ok(plan);
+                match self.plan_move_telling(&aside, Some(percept)) {
+                    Ok(plan) => return Ok(plan),
+                    // It cannot be picked up at all: no other spot will do.
+                    Err((_, false)) => break,
+                    Err(_) => {}
                 }
             }
         }

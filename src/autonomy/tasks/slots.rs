@@ -9,7 +9,7 @@ use crate::vision::BlockColor;
 
 /// At most this many other blocks are offered for a slot when the first cannot be picked
 /// (each costs a whole plan that fails).
-pub const MAX_ALTERNATIVES: usize = 24;
+pub const MAX_ALTERNATIVES: usize = 8;
 
 /// A slot moves at most this far off its place to keep its gap to a neighbour, mm (the
 /// referee allows 10 mm off the middle of the blocks below).
