@@ -136,7 +136,7 @@ const LIFT_PITCH_CHANGES_DEG: [f64; 7] = [0.0, 10.0, -10.0, 20.0, -20.0, 30.0, -
 /// At most this many moves are planned in one planning step (the block first chosen, the
 /// others that would do, relays and blocks moved aside, each a full pitch search): past
 /// that, the way counts as blocked, so that a crowded board does not stall the run.
-const PLANS_PER_STEP: u32 = 150;
+const PLANS_PER_STEP: u32 = 400;
 
 /// At most this many blocks are tried by way of a relay for one step (see
 /// [`TaskRun::plan_with_alternatives`]).
