@@ -104,11 +104,11 @@ fn task_4_with_exact_eyes() {
 
 #[test]
 fn task_5_with_exact_eyes() {
-    // The goal is six levels (issue 6); today the planner completes the bottom row and runs
-    // out of reachable ways on the higher ones. This guards what works.
+    // Seed 1's board of 24 blocks: all six levels, under the 210 s the issue asks for.
     let o = run(TaskId::Pyramid, 1);
     println!("{}", o.report);
-    assert!(o.report.levels >= Some(1), "{}", o.report);
+    assert_eq!(o.report.levels, Some(6), "{}", o.report);
+    assert!(o.report.success && o.report.sim_s < 210.0, "{}", o.report);
 }
 
 #[test]
