@@ -104,18 +104,10 @@ fn grip_offset_rad(
 
 /// The tool's rotation (columns: its x, y, z axes in the world) for joint angles `q`.
 fn tool_rotation(kin: &crate::kinematics::Kinematics, q: &JointVector) -> nalgebra::Matrix3<f64> {
-    let t = kin.chain.tool_frame(q);
-    nalgebra::Matrix3::new(
-        t[(0, 0)],
-        t[(0, 1)],
-        t[(0, 2)],
-        t[(1, 0)],
-        t[(1, 1)],
-        t[(1, 2)],
-        t[(2, 0)],
-        t[(2, 1)],
-        t[(2, 2)],
-    )
+    kin.chain
+        .tool_frame(q)
+        .fixed_view::<3, 3>(0, 0)
+        .into_owned()
 }
 
 /// Shoulder angles of the looks taken when a block the task needs is not seen, degrees: the
@@ -1319,6 +1311,9 @@ impl TaskRun {
         let azimuth = |x: f64, y: f64| y.atan2(x);
         let pick_fails = std::cell::Cell::new(false);
         candidates.into_iter().take(80).find_map(|(_, x, y)| {
+            if pick_fails.get() {
+                return None;
+            }
             // Tilted, the fingers close across the arm's plane: a block that must land at a
             // yaw relative to its place's azimuth is put down at the same yaw relative to
             // the relay's, so that the same tilted pick works there.
@@ -1343,9 +1338,6 @@ impl TaskRun {
                 )
                 .to_lowercase(),
             };
-            if pick_fails.get() {
-                return None;
-            }
             let plan = match self.plan_move_telling(&first, Some(percept)) {
                 Ok(plan) => plan,
                 Err((_, picked)) => {

@@ -76,19 +76,26 @@ pub trait TaskLogic: Send + std::fmt::Debug {
     /// goal is reached.
     fn next_move(&mut self, percept: &Percept) -> Result<Option<Move>, TaskError>;
 
+    /// The goal structure, once the task has laid it out (tasks built on
+    /// [`slots::Structure`]); the defaults below ask it.
+    fn structure(&self) -> Option<&slots::Structure> {
+        None
+    }
+
     /// Other moves that would serve the last [`TaskLogic::next_move`]'s step as well (another
     /// block of a colour the step does not care about), best first: the runner tries them
     /// when every way to the first block is blocked.
     fn alternatives(&self) -> Vec<Move> {
-        Vec::new()
+        self.structure()
+            .map_or_else(Vec::new, |g| g.alternatives().to_vec())
     }
 
     /// Blocks in place and blocks in all, for the progress display.
     fn progress(&self) -> (usize, usize);
 
     /// Whether a block put down at this point would be in the way of the goal.
-    fn reserved(&self, _x_mm: f64, _y_mm: f64) -> bool {
-        false
+    fn reserved(&self, x_mm: f64, y_mm: f64) -> bool {
+        self.structure().is_some_and(|g| g.reserved(x_mm, y_mm))
     }
 }
 

@@ -63,14 +63,8 @@ impl TaskLogic for PickStack {
         self.goal.as_mut().map_or(Ok(None), |g| g.next_move(p))
     }
 
-    fn alternatives(&self) -> Vec<Move> {
-        self.goal
-            .as_ref()
-            .map_or_else(Vec::new, |g| g.alternatives().to_vec())
-    }
-
-    fn reserved(&self, x_mm: f64, y_mm: f64) -> bool {
-        self.goal.as_ref().is_some_and(|g| g.reserved(x_mm, y_mm))
+    fn structure(&self) -> Option<&Structure> {
+        self.goal.as_ref()
     }
 
     fn progress(&self) -> (usize, usize) {
