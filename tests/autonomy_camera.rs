@@ -130,3 +130,131 @@ fn a_row_of_touching_blocks_reaching_the_arm_is_seen_block_by_block() {
         );
     }
 }
+
+/// A pyramid's second row (blue, pink, green, black, blue) on its first, as task 5 seed 1
+/// builds it, and two green blocks side by side on the board. Depth sees each row, and the
+/// green pair, as one top face. Each block is found where it stands (before, the face's two
+/// blue blocks were one blue region and only one of them was reported, and the green pair
+/// was one region too long to be a block and was not reported at all).
+#[test]
+fn blocks_of_one_colour_sharing_a_face_are_each_seen() {
+    use armlab::autonomy::headless::Rig;
+    use armlab::sim::{BlockColour, Layout, PlacedBlock};
+    let run = HeadlessRun {
+        task: TaskId::Pyramid,
+        seed: 1,
+        faults: SimFaults::default(),
+        extra_camera_noise: 0.0,
+        blackout: false,
+        max_sim_s: 10.0,
+    };
+    let at = |colour, x_mm, y_mm, z_mm| PlacedBlock {
+        colour,
+        x_mm,
+        y_mm,
+        z_mm,
+        yaw_deg: 0.0,
+    };
+    use BlockColour::*;
+    let first = [Black, Red, Pink, Orange, Yellow, Violet];
+    let mut blocks: Vec<PlacedBlock> = first
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| at(c, 85.0 + 40.0 * k as f64, 0.0, 19.0))
+        .collect();
+    let second = [Blue, Pink, Green, Black, Blue];
+    let row: Vec<PlacedBlock> = second
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| at(c, 105.0 + 40.0 * k as f64, 0.0, 57.0))
+        .collect();
+    let pair = [
+        at(Green, -150.0, 150.0, 19.0),
+        at(Green, -110.5, 150.0, 19.0),
+    ];
+    blocks.extend(row.iter().copied());
+    blocks.extend(pair.iter().copied());
+    let layout = Layout {
+        task: Some(TaskId::Pyramid),
+        seed: Some(1),
+        blocks,
+        holes: Vec::new(),
+    };
+    let mut rig = Rig::with_layout(&setup(), &run, &layout).unwrap();
+    rig.clock.advance(0.2);
+    let seen = rig.look().unwrap();
+    for (b, level) in row
+        .iter()
+        .map(|b| (b, 2))
+        .chain(pair.iter().map(|b| (b, 1)))
+    {
+        let found = seen.blocks.iter().find(|s| {
+            BlockColour::ALL[s.color.index()] == b.colour
+                && s.distance_xy(b.x_mm, b.y_mm) < 5.0
+                && s.level == level
+        });
+        assert!(
+            found.is_some(),
+            "{:?} at ({}, {}) not seen there: {seen:#?}",
+            b.colour,
+            b.x_mm,
+            b.y_mm
+        );
+    }
+}
+
+/// A pyramid's first row reaching the arm's base (task 5 seed 2's, 85 to 285 mm out at
+/// 60 deg) and the first block of its second row on it. Depth joins the row to the arm
+/// standing at the look pose; the row is kept as blocks beside the arm, and the block on it
+/// is seen too (before, the block on top was taken for fingers holding the row, and the
+/// whole row and the block were dropped as the arm).
+#[test]
+fn a_block_on_a_row_that_reaches_the_arm_is_seen() {
+    use armlab::autonomy::headless::Rig;
+    use armlab::sim::{BlockColour, Layout, PlacedBlock};
+    let run = HeadlessRun {
+        task: TaskId::Pyramid,
+        seed: 2,
+        faults: SimFaults::default(),
+        extra_camera_noise: 0.0,
+        blackout: false,
+        max_sim_s: 10.0,
+    };
+    let theta = 60f64.to_radians();
+    let at = |colour, r_mm: f64, z_mm| PlacedBlock {
+        colour,
+        x_mm: r_mm * theta.cos(),
+        y_mm: r_mm * theta.sin(),
+        z_mm,
+        yaw_deg: 60.0,
+    };
+    use BlockColour::*;
+    let mut blocks: Vec<PlacedBlock> = [Violet, Blue, Yellow, Orange, Green, Pink]
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| at(c, 85.0 + 40.0 * k as f64, 19.0))
+        .collect();
+    let on_top = at(Green, 105.0, 57.0);
+    blocks.push(on_top);
+    let layout = Layout {
+        task: Some(TaskId::Pyramid),
+        seed: Some(2),
+        blocks: blocks.clone(),
+        holes: Vec::new(),
+    };
+    let mut rig = Rig::with_layout(&setup(), &run, &layout).unwrap();
+    rig.clock.advance(0.2);
+    let seen = rig.look().unwrap();
+    let found = |b: &PlacedBlock, level: u8| {
+        seen.blocks.iter().any(|s| {
+            BlockColour::ALL[s.color.index()] == b.colour
+                && s.distance_xy(b.x_mm, b.y_mm) < 5.0
+                && s.level == level
+        })
+    };
+    assert!(found(&on_top, 2), "the block on the row: {seen:#?}");
+    // The row's outer blocks stand clear of the one on top.
+    for b in &blocks[2..6] {
+        assert!(found(b, 1), "{:?} of the row: {seen:#?}", b.colour);
+    }
+}

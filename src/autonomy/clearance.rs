@@ -377,13 +377,14 @@ pub fn motion_is_clear(
 }
 
 /// A safe way from `from` to `to` in joint space: directly if that is clear, else by each of
-/// the `via` waypoints in turn (the first whose two legs are clear), else `None`.
+/// the `routes` in turn (waypoints to pass on the way; the first whose every leg is clear),
+/// else `None`.
 #[allow(clippy::too_many_arguments)]
 pub fn safe_path(
     kin: &Kinematics,
     from: &JointVector,
     to: &JointVector,
-    via: &[JointVector],
+    routes: &[Vec<JointVector>],
     max_speed: &JointVector,
     scale: f64,
     percept: &Percept,
@@ -391,16 +392,21 @@ pub fn safe_path(
     holding: Holding,
     ignore: &dyn Fn(&SeenBlock) -> bool,
 ) -> Option<Vec<Motion>> {
+    let clear = |m: &Motion| motion_is_clear(kin, m, percept, finger_past_tip_mm, holding, ignore);
     let direct = joint_move(from, to, max_speed, scale);
-    if motion_is_clear(kin, &direct, percept, finger_past_tip_mm, holding, ignore) {
+    if clear(&direct) {
         return Some(vec![direct]);
     }
-    via.iter().find_map(|w| {
-        let a = joint_move(from, w, max_speed, scale);
-        let b = joint_move(w, to, max_speed, scale);
-        (motion_is_clear(kin, &a, percept, finger_past_tip_mm, holding, ignore)
-            && motion_is_clear(kin, &b, percept, finger_past_tip_mm, holding, ignore))
-        .then(|| vec![a, b])
+    routes.iter().find_map(|route| {
+        let stops: Vec<&JointVector> = std::iter::once(from)
+            .chain(route.iter())
+            .chain(std::iter::once(to))
+            .collect();
+        let legs: Vec<Motion> = stops
+            .windows(2)
+            .map(|w| joint_move(w[0], w[1], max_speed, scale))
+            .collect();
+        legs.iter().all(clear).then_some(legs)
     })
 }
 

@@ -519,8 +519,8 @@ impl TaskRun {
         None
     }
 
-    /// A way from `from` to `to` that keeps the arm off the blocks last seen: direct, or by
-    /// a pose high above the destination, or above the start, or by the look pose.
+    /// A way from `from` to `to` that keeps the arm off the blocks last seen (see
+    /// [`Self::clear_path`]), or when none is provably clear, by the look pose.
     fn path(
         &self,
         from: &JointVector,
@@ -530,30 +530,76 @@ impl TaskRun {
         ignore: &dyn Fn(&SeenBlock) -> bool,
     ) -> Vec<Motion> {
         let scale = self.cfg.speed.transit_scale;
-        let Some(percept) = &self.percept else {
-            return vec![joint_move(from, to, &self.max_speed, scale)];
+        self.clear_path(self.percept.as_ref(), from, to, from_xy, holding, ignore)
+            .unwrap_or_else(|| {
+                // Nothing provably clear: the look pose, straight up, is the safest way
+                // round.
+                let mut look = self.look_rad;
+                look[Joint::Grip.index()] = from[Joint::Grip.index()];
+                look[Joint::Roll.index()] = to[Joint::Roll.index()];
+                vec![
+                    joint_move(from, &look, &self.max_speed, scale),
+                    joint_move(&look, to, &self.max_speed, scale),
+                ]
+            })
+    }
+
+    /// A way from `from` to `to` that keeps the arm off the blocks `seen` (anywhere, when
+    /// nothing was seen): direct, or up from the start, high above either end or by the look
+    /// pose, and down onto the destination.
+    fn clear_path(
+        &self,
+        seen: Option<&Percept>,
+        from: &JointVector,
+        to: &JointVector,
+        from_xy: (f64, f64),
+        holding: Holding,
+        ignore: &dyn Fn(&SeenBlock) -> bool,
+    ) -> Option<Vec<Motion>> {
+        let scale = self.cfg.speed.transit_scale;
+        let Some(percept) = seen else {
+            return Some(vec![joint_move(from, to, &self.max_speed, scale)]);
         };
         let kin = &self.planner.kin;
         let dest = kin.forward(to);
-        let mut via = Vec::new();
         // From low down among blocks, straight up first (a swing from there sweeps the
-        // fingers sideways along the board).
+        // fingers sideways along the board), and down among them, straight down last.
         let start = kin.forward(from);
-        for lift_mm in LIFTS_BEFORE_TRANSIT_MM {
-            via.extend(self.lifted(from, start.z_mm + lift_mm));
-        }
-        via.extend(self.high_above(dest.x_mm, dest.y_mm, to));
-        via.extend(self.high_above(from_xy.0, from_xy.1, from));
+        let lifts: Vec<JointVector> = LIFTS_BEFORE_TRANSIT_MM
+            .iter()
+            .filter_map(|mm| self.lifted(from, start.z_mm + mm))
+            .collect();
+        let drops: Vec<JointVector> = LIFTS_BEFORE_TRANSIT_MM
+            .iter()
+            .filter_map(|mm| self.lifted(to, dest.z_mm + mm))
+            .collect();
+        let high_to = self.high_above(dest.x_mm, dest.y_mm, to);
+        let high_from = self.high_above(from_xy.0, from_xy.1, from);
         let mut look = self.look_rad;
         look[Joint::Grip.index()] = from[Joint::Grip.index()];
         look[Joint::Roll.index()] = to[Joint::Roll.index()];
-        via.push(look);
+        let mut routes: Vec<Vec<JointVector>> = Vec::new();
+        routes.extend(lifts.iter().map(|l| vec![*l]));
+        routes.extend(high_to.iter().map(|h| vec![*h]));
+        routes.extend(high_from.iter().map(|h| vec![*h]));
+        routes.push(vec![look]);
+        routes.extend(drops.iter().map(|d| vec![*d]));
+        for (l, d) in lifts.iter().zip(&drops) {
+            routes.push(vec![*l, *d]);
+        }
+        for d in &drops {
+            routes.push(vec![look, *d]);
+            routes.extend(high_from.iter().map(|h| vec![*h, *d]));
+        }
+        if let (Some(a), Some(b)) = (high_from, high_to) {
+            routes.push(vec![a, b]);
+        }
         let finger = self.planner.finger_past_tip_mm;
         safe_path(
             kin,
             from,
             to,
-            &via,
+            &routes,
             &self.max_speed,
             scale,
             percept,
@@ -561,13 +607,6 @@ impl TaskRun {
             holding,
             ignore,
         )
-        .unwrap_or_else(|| {
-            // Nothing provably clear: the look pose, straight up, is the safest way round.
-            vec![
-                joint_move(from, &look, &self.max_speed, scale),
-                joint_move(&look, to, &self.max_speed, scale),
-            ]
-        })
     }
 
     fn advance(
@@ -924,12 +963,17 @@ impl TaskRun {
                 ));
             }
             Some(_) if self.backing_off && load < self.cfg.grasp.contact_load * 0.5 => {
-                // Free: the rest of the back-off, then stop there.
-                let line_mm = (access.above.tip_mm - access.at.tip_mm).norm().max(1.0);
-                let k = (self.cfg.grasp.contact_backoff_mm / line_mm).min(1.0);
-                let mut back: JointVector = std::array::from_fn(|i| {
-                    present[i] + (access.above_rad[i] - access.at_rad[i]) * k
-                });
+                // Free: the rest of the back-off up the line, then stop there; no higher
+                // than the line's top (near a joint's limit there, past it is out of reach).
+                let top_z = access.above.tip_mm.z;
+                let z = (self.planner.kin.forward(&present).z_mm
+                    + self.cfg.grasp.contact_backoff_mm)
+                    .min(top_z);
+                let mut back = if z >= top_z - 0.1 {
+                    access.above_rad
+                } else {
+                    self.lifted(&present, z).unwrap_or(access.above_rad)
+                };
                 back[Joint::Grip.index()] = self.grip_rad();
                 let m = joint_move(&present, &back, &self.max_speed, 1.0);
                 self.start_motions(now_s, vec![m]);
@@ -1052,6 +1096,7 @@ impl TaskRun {
             }
         }
         let mut closest: Option<PlanError> = None;
+        let mut unclear_way: Option<Plan> = None;
         // Near the base the arm cannot bring the tip down to a block's centre: it takes the
         // block a little above its centre instead (the fingers still reach well down its
         // sides), and the block then hangs that much below the tip.
@@ -1175,12 +1220,28 @@ impl TaskRun {
                 });
                 match placed {
                     Ok(place) => {
-                        return Ok(Plan {
+                        let plan = Plan {
                             mv: mv.clone(),
                             pick,
                             place,
                             held_in_tool_mm: in_tool,
-                        });
+                        };
+                        // Carried there by a way provably clear of the blocks seen, or else
+                        // (when no pitch gives one) by the look pose.
+                        let clear = self
+                            .clear_path(
+                                seen,
+                                &pick.above_rad,
+                                &place.above_rad,
+                                (b.x_mm, b.y_mm),
+                                Holding::Block(in_tool),
+                                &|s| is_same_block(s, &b),
+                            )
+                            .is_some();
+                        if clear {
+                            return Ok(plan);
+                        }
+                        unclear_way.get_or_insert(plan);
                     }
                     Err(e) => {
                         let pick_failed_before = matches!(closest, Some(PlanError::Unreachable { ref what, .. }) if what == &block_name);
@@ -1190,6 +1251,9 @@ impl TaskRun {
                     }
                 }
             }
+        }
+        if let Some(plan) = unclear_way {
+            return Ok(plan);
         }
         Err((
             closest.unwrap_or(PlanError::BelowBoard {

@@ -107,6 +107,9 @@ impl TaskLogic for Pyramid {
                 s.keep_out.push((u.0 * r, u.1 * r, BLOCK_MM * 1.2));
                 r += 20.0;
             }
+            // The palm across the wall (43 mm either side of the tool, 6 mm thick) must
+            // pass a stack's side: a stack's top block this near the strip is moved too.
+            s.stacks_keep_out_mm = 43.0 + 6.0 + BLOCK_MM / 2.0 + 4.0;
             self.goal = Some(s);
         }
         self.goal.as_mut().map_or(Ok(None), |g| g.next_move(p))

@@ -15,6 +15,10 @@ pub const MAX_ALTERNATIVES: usize = 8;
 /// referee allows 10 mm off the middle of the blocks below).
 pub const MAX_GAP_SHIFT_MM: f64 = 4.0;
 
+/// A slot centred this near the base axis stands beside the arm, mm: at the look pose the
+/// arm hides part of its block from the camera.
+pub const BESIDE_BASE_MM: f64 = 100.0;
+
 /// One place of the goal structure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Slot {
@@ -55,6 +59,10 @@ pub struct Structure {
     pub tol_mm: f64,
     /// Points that must stay clear of parked blocks (besides the slots): (x, y, radius) mm.
     pub keep_out: Vec<(f64, f64, f64)>,
+    /// Stacks (a block on a block) this near a keep-out point are in the way as well, mm (0:
+    /// only within the point's own radius): the hand's palm, 43 mm either side of the
+    /// tool, passes over a single block beside a slot but not over a stack.
+    pub stacks_keep_out_mm: f64,
     /// Slots may be filled in any order (a line); otherwise strictly in order (stacks).
     pub any_order: bool,
     /// With `any_order`, the first this many slots are filled before the others (in any
@@ -79,6 +87,7 @@ impl Structure {
             filled: vec![None; n],
             tol_mm,
             keep_out: Vec::new(),
+            stacks_keep_out_mm: 0.0,
             any_order: false,
             lead: 0,
             min_gap_mm: None,
@@ -182,6 +191,10 @@ impl Structure {
                     y_mm: b.y_mm,
                     color: b.color,
                 });
+            } else if seen.is_empty() && x.hypot(y) < BESIDE_BASE_MM {
+                // Nothing at all where a block stood beside the base: the arm standing at the
+                // look pose hides part of it from the camera, which then does not report it
+                // (see the detector's faces beside the arm); it keeps what was known.
             } else if seen.iter().all(|b| b.level < level) {
                 // Nothing as high as the slot: it is empty (whatever was there fell).
                 self.filled[i] = None;
@@ -212,10 +225,10 @@ impl Structure {
             .filter(|b| {
                 let in_slot = self.is_part(b, filled_ok);
                 let in_way = self.in_footprint(b)
-                    || self
-                        .keep_out
-                        .iter()
-                        .any(|&(x, y, r)| b.distance_xy(x, y) < r);
+                    || self.keep_out.iter().any(|&(x, y, r)| {
+                        let d = b.distance_xy(x, y);
+                        d < r || (b.level >= 2 && d < self.stacks_keep_out_mm)
+                    });
                 in_way && !in_slot
             })
             .collect();
@@ -579,5 +592,57 @@ mod tests {
                 .all(|m| m.pick.color != BlockColor::Red),
             "nor offered"
         );
+    }
+
+    #[test]
+    fn a_block_beside_the_base_that_goes_unseen_stays_in_its_slot() {
+        let mut s = wall();
+        let row: Vec<SeenBlock> = [285.0, 245.0, 205.0, 165.0, 125.0, 85.0]
+            .iter()
+            .zip(BlockColor::ALL)
+            .map(|(&x, c)| seen(c, x, 0.0, 1))
+            .collect();
+        s.observe(&look(row.clone()));
+        assert_eq!(s.progress().0, 6);
+        // The innermost block (85 mm out, beside the arm) is not reported; the outermost one
+        // (285 mm) is gone too.
+        s.observe(&look(row[1..5].to_vec()));
+        assert_eq!(
+            s.progress().0,
+            5,
+            "the one beside the base stays, the far one is gone"
+        );
+        let mut now = row[1..5].to_vec();
+        now.push(seen(BlockColor::Violet, -150.0, 100.0, 1));
+        let mv = s.next_move(&look(now)).unwrap().unwrap();
+        assert!(mv.purpose.contains("slot 1"), "{}", mv.purpose);
+    }
+
+    #[test]
+    fn a_stack_beside_the_strip_is_in_the_way_where_a_single_block_is_not() {
+        let mut s = wall();
+        s.keep_out = (0..12)
+            .map(|k| (60.0 + 20.0 * f64::from(k), 0.0, BLOCK_MM * 1.2))
+            .collect();
+        s.stacks_keep_out_mm = 72.0;
+        // 60 mm to the side of the wall: a single block, and a stack of two.
+        let p = look(vec![
+            seen(BlockColor::Red, 200.0, 60.0, 1),
+            seen(BlockColor::Blue, 150.0, -60.0, 1),
+            seen(BlockColor::Green, 150.0, -60.0, 2),
+            seen(BlockColor::Pink, -150.0, 100.0, 1),
+        ]);
+        let mv = s.next_move(&p).unwrap().unwrap();
+        assert_eq!(mv.pick.color, BlockColor::Green, "{mv:?}");
+        assert!(mv.purpose.contains("out of the way"), "{}", mv.purpose);
+        assert!(
+            s.alternatives()
+                .iter()
+                .all(|m| m.pick.color != BlockColor::Red)
+        );
+        // Without the wider reach for stacks, the wall starts at once.
+        s.stacks_keep_out_mm = 0.0;
+        let mv = s.next_move(&p).unwrap().unwrap();
+        assert!(mv.purpose.contains("slot 1"), "{}", mv.purpose);
     }
 }

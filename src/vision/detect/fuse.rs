@@ -222,9 +222,11 @@ fn face_candidates(
         z_mm: face.mean_z_mm,
         registered: parallax.is_some(),
     };
+    // A face larger than one block may hold several blocks of one colour.
+    let several = face.area_px as f64 > 1.6 * expected_area;
     for (color, certain) in chosen {
-        let (mut shape, aligned) = if certain {
-            let o = color_outline(det, hm, frame, bits, &face_masks, color)?;
+        let (shapes, aligned) = if certain {
+            let o = color_outline(det, hm, frame, bits, &face_masks, color, several)?;
             // Black is left out: next to the dark table or a shadow its colour says least.
             if !many && color != BlockColor::Black && o.reliable {
                 samples.push(AlignSample {
@@ -232,71 +234,82 @@ fn face_candidates(
                     z_mm: face.mean_z_mm,
                 });
             }
-            (o.shape, o.aligned)
+            (o.shapes, o.aligned)
         } else {
-            (None, tight.clone())
+            (Vec::new(), tight.clone())
         };
-        // Colour covering less than a face where depth sees a whole one: something hides
-        // part of the top from the RGB camera (the arm above it) or the colour fails on part
-        // of it; the depth's outline is the better one.
-        let short = |s: &Shape| s.extents_px().iter().any(|e| *e < side - SHORT_BY_PX);
-        // Beside the arm, only a face whose colour shows all of it, clearly and not black
-        // (the arm is dark): the RGB camera may see the arm over part of what depth sees.
-        // (Of a face that touching blocks share, each colour's share of one block.)
-        let share = votes[color.index()] as f64
-            / if many {
-                expected_area.min(total)
-            } else {
-                total
-            };
-        if face.beside_arm
-            && (!certain
-                || color == BlockColor::Black
-                || share < BESIDE_ARM_COLOR_FRACTION
-                || shape.as_ref().is_none_or(short))
-        {
-            continue;
-        }
-        if certain
-            && !many
-            && shape.as_ref().is_some_and(short)
-            && let Some(t) = shape_of(&aligned, ebox)?
-            && !short(&t)
-        {
-            shape = Some(t);
-        }
-        let shape = match shape {
-            Some(s) => s,
-            None => match shape_of(&aligned, ebox)? {
+        // One block of this colour: where its colour shows only part of the face, the
+        // depth's outline stands in.
+        let alone = shapes.len() <= 1;
+        let shapes: Vec<Option<Shape>> = if shapes.is_empty() {
+            vec![None]
+        } else {
+            shapes.into_iter().map(Some).collect()
+        };
+        for mut shape in shapes {
+            // Colour covering less than a face where depth sees a whole one: something hides
+            // part of the top from the RGB camera (the arm above it) or the colour fails on
+            // part of it; the depth's outline is the better one.
+            let short = |s: &Shape| s.extents_px().iter().any(|e| *e < side - SHORT_BY_PX);
+            // Beside the arm, only a face whose colour shows all of it, clearly and not
+            // black (the arm is dark): the RGB camera may see the arm over part of what depth
+            // sees. (Of a face that touching blocks share, each colour's share of one block.)
+            let share = votes[color.index()] as f64
+                / if many {
+                    expected_area.min(total)
+                } else {
+                    total
+                };
+            if face.beside_arm
+                && (!certain
+                    || color == BlockColor::Black
+                    || share < BESIDE_ARM_COLOR_FRACTION
+                    || shape.as_ref().is_none_or(short))
+            {
+                continue;
+            }
+            if certain
+                && !many
+                && alone
+                && shape.as_ref().is_some_and(short)
+                && let Some(t) = shape_of(&aligned, ebox)?
+                && !short(&t)
+            {
+                shape = Some(t);
+            }
+            let shape = match shape {
                 Some(s) => s,
-                None => continue,
-            },
-        };
-        let color_score = if certain {
-            let frac = votes[color.index()] as f64 / total;
-            let rival = if color == best {
-                second_frac
-            } else {
-                best_frac
+                None => match shape_of(&aligned, ebox)? {
+                    Some(s) => s,
+                    None => continue,
+                },
             };
-            (frac / 0.7).min(1.0) * (1.0 - 0.5 * (rival / frac.max(1e-9)).min(1.0))
-        } else {
-            0.3
-        };
-        out.push(Candidate {
-            color,
-            found_by: if certain {
-                FoundBy::DepthAndColor
+            let color_score = if certain {
+                let frac = votes[color.index()] as f64 / total;
+                let rival = if color == best {
+                    second_frac
+                } else {
+                    best_frac
+                };
+                (frac / 0.7).min(1.0) * (1.0 - 0.5 * (rival / frac.max(1e-9)).min(1.0))
             } else {
-                FoundBy::Depth
-            },
-            shape,
-            level: face.level,
-            z_mm: face.mean_z_mm,
-            h_mm: face.mean_h_mm,
-            color_score,
-            expected_side_px: side,
-        });
+                0.3
+            };
+            out.push(Candidate {
+                color,
+                found_by: if certain {
+                    FoundBy::DepthAndColor
+                } else {
+                    FoundBy::Depth
+                },
+                shape,
+                level: face.level,
+                z_mm: face.mean_z_mm,
+                h_mm: face.mean_h_mm,
+                color_score,
+                expected_side_px: side,
+            });
+        }
     }
     Ok(out)
 }

@@ -285,7 +285,9 @@ impl HeightMap {
     /// (seen past the gripper, which stands 40 cm up at home): a whole face on one level,
     /// none of whose neighbours is arm at about its height (fingers holding it), and at least
     /// one of which is arm two blocks or more higher, or no reading (nearer than the Kinect
-    /// measures).
+    /// measures). A whole face next to one of these is a block on it, not the arm, and so is
+    /// a whole face standing only on those (a pyramid's second row on a first row that
+    /// reaches the base).
     fn blocks_beside_the_arm(
         &self,
         det: &Detector,
@@ -297,18 +299,19 @@ impl HeightMap {
         let s = det.colors.detector.block_size_mm as f32;
         let max_level = det.colors.detector.max_level;
         let cam_z = det.camera_height_mm();
-        let mut keep = vec![false; w * h];
-        let mut seen = vec![false; w * h];
         let in_arm = |i: usize| arm.contains(&lab[i]);
+        // The arm's same-level regions, and which are whole faces.
+        let mut region_of = vec![usize::MAX; w * h];
+        let mut regions: Vec<(u8, Vec<usize>, bool)> = Vec::new();
         let mut stack = Vec::new();
         for start in 0..w * h {
             let level = self.level[start];
-            if seen[start] || level == 0 || level > max_level || !in_arm(start) {
+            if region_of[start] != usize::MAX || level == 0 || level > max_level || !in_arm(start) {
                 continue;
             }
-            // The same-level region around `start`.
+            let id = regions.len();
             let mut region = Vec::new();
-            seen[start] = true;
+            region_of[start] = id;
             stack.push(start);
             while let Some(i) = stack.pop() {
                 region.push(i);
@@ -316,41 +319,69 @@ impl HeightMap {
                 for y in v.saturating_sub(1)..(v + 2).min(h) {
                     for x in u.saturating_sub(1)..(u + 2).min(w) {
                         let j = y * w + x;
-                        if !seen[j] && self.level[j] == level && in_arm(j) {
-                            seen[j] = true;
+                        if region_of[j] == usize::MAX && self.level[j] == level && in_arm(j) {
+                            region_of[j] = id;
                             stack.push(j);
                         }
                     }
                 }
             }
-            let face_h = f32::from(level) * s;
-            let z = (cam_z - f64::from(face_h)).max(50.0);
+            let z = (cam_z - f64::from(f32::from(level) * s)).max(50.0);
             let side_cells = f64::from(s) * det.focal_px / z / DEPTH_STEP as f64;
-            if (region.len() as f64) < 0.7 * side_cells * side_cells {
+            let whole = region.len() as f64 >= 0.7 * side_cells * side_cells;
+            regions.push((level, region, whole));
+        }
+        // Per whole face: whether the arm stands far above it next to it, whether anything
+        // at about its height that is no face touches it (fingers), and the faces next to it.
+        let mut far_above = vec![false; regions.len()];
+        let mut fingers = vec![false; regions.len()];
+        let mut next_to: Vec<Vec<usize>> = vec![Vec::new(); regions.len()];
+        for (r, (level, region, whole)) in regions.iter().enumerate() {
+            if !whole {
                 continue;
             }
-            let mut in_region = std::collections::HashSet::with_capacity(region.len());
-            in_region.extend(region.iter().copied());
-            let (mut above, mut attached) = (0usize, 0usize);
-            for &i in &region {
+            let face_h = f32::from(*level) * s;
+            for &i in region {
                 let (u, v) = (i % w, i / w);
                 for y in v.saturating_sub(1)..(v + 2).min(h) {
                     for x in u.saturating_sub(1)..(u + 2).min(w) {
                         let j = y * w + x;
-                        if in_region.contains(&j) || !in_arm(j) {
+                        if region_of[j] == r || !in_arm(j) {
                             continue;
                         }
                         let hj = self.height_mm[j];
+                        let other = regions.get(region_of[j]).filter(|o| o.2 && o.0 != *level);
+                        if other.is_some() && !next_to[r].contains(&region_of[j]) {
+                            next_to[r].push(region_of[j]);
+                        }
                         if unread[j] || hj >= face_h + 2.0 * s {
-                            above += 1;
-                        } else if hj > face_h - 0.5 * s {
-                            attached += 1;
+                            far_above[r] = true;
+                        } else if hj > face_h - 0.5 * s && other.is_none() {
+                            fingers[r] = true;
                         }
                     }
                 }
             }
-            if above > 0 && attached == 0 {
-                for &i in &region {
+        }
+        // Kept: the faces with the arm far above, and then the faces next to kept ones.
+        let mut kept: Vec<bool> = (0..regions.len())
+            .map(|r| far_above[r] && !fingers[r])
+            .collect();
+        loop {
+            let more: Vec<usize> = (0..regions.len())
+                .filter(|&r| !kept[r] && !fingers[r] && next_to[r].iter().any(|&o| kept[o]))
+                .collect();
+            if more.is_empty() {
+                break;
+            }
+            for r in more {
+                kept[r] = true;
+            }
+        }
+        let mut keep = vec![false; w * h];
+        for (r, (_, region, _)) in regions.iter().enumerate() {
+            if kept[r] {
+                for &i in region {
                     keep[i] = true;
                 }
             }

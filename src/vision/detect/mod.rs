@@ -23,6 +23,7 @@ mod geometry;
 mod height;
 mod morph;
 mod outline;
+mod pieces;
 mod shift_match;
 
 use height::DEPTH_STEP;

@@ -19,6 +19,7 @@ use super::Detector;
 use super::geometry::{Shape, shape_of};
 use super::height::HeightMap;
 use super::morph;
+use super::pieces::pieces;
 use super::shift_match::ShiftMatch;
 use crate::vision::VisionError;
 use crate::vision::colors::BlockColor;
@@ -51,8 +52,9 @@ pub(crate) struct FaceMasks<'a> {
 
 /// What [`color_outline`] makes of a face.
 pub(crate) struct Outline {
-    /// The block's outline; `None` when too little of the colour is there.
-    pub shape: Option<Shape>,
+    /// The block's outline (the blocks', largest first, when the face holds several);
+    /// empty when too little of the colour is there.
+    pub shapes: Vec<Shape>,
     /// The top face moved onto its colour.
     pub aligned: Vec<u8>,
     /// How far it had to be moved, pixels (to a fraction of a pixel; the move itself is by
@@ -62,8 +64,9 @@ pub(crate) struct Outline {
     pub reliable: bool,
 }
 
-/// The outline of a block of `color` whose top face is `masks.tight`, and the top face moved
-/// to where its colour is.
+/// The outline of a block of `color` whose top face is `masks.tight` (of every block of the
+/// colour when `several` blocks share the face), and the top face moved to where its colour
+/// is.
 pub(crate) fn color_outline(
     det: &Detector,
     hm: &HeightMap,
@@ -71,6 +74,7 @@ pub(crate) fn color_outline(
     bits: &[u8],
     masks: &FaceMasks<'_>,
     color: BlockColor,
+    several: bool,
 ) -> Result<Outline, VisionError> {
     let d = &det.colors.detector;
     let ebox = masks.ebox;
@@ -86,14 +90,17 @@ pub(crate) fn color_outline(
         .collect();
     let mask = morph::close(&mask, ew, eh, usize::from(d.close_px / 2));
     let expected_area = masks.side_px * masks.side_px;
-    let shape = if (mask.iter().filter(|m| **m != 0).count() as f64) < 0.4 * expected_area {
-        None
+    let min_area = 0.4 * expected_area;
+    let shapes = if (mask.iter().filter(|m| **m != 0).count() as f64) < min_area {
+        Vec::new()
+    } else if several {
+        pieces(&mask, ebox, masks.side_px, min_area)?
     } else {
         // The largest outline is the block.
-        shape_of(&mask, ebox)?
+        shape_of(&mask, ebox)?.into_iter().collect()
     };
     Ok(Outline {
-        shape,
+        shapes,
         aligned,
         shift_px,
         reliable,
