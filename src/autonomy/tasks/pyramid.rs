@@ -68,6 +68,32 @@ pub fn pyramid_slots(theta: f64, centre_mm: f64) -> Vec<Slot> {
     slots
 }
 
+/// Stacks nearer the base than this, mm, may be out of the arm's reach.
+const NEAR_BASE_MM: f64 = 110.0;
+/// What such a stack in a wall's strip counts for when the wall's direction is chosen, in
+/// blocks to move out of it.
+const UNREACHABLE_COST: u32 = 50;
+
+/// The wall along direction `theta` from the base: its slots, its gaps, and the strip kept
+/// clear around it.
+fn wall_structure(theta: f64) -> Structure {
+    let mut s = Structure::new(pyramid_slots(theta, WALL_CENTRE_MM), 6.0);
+    s.min_gap_mm = Some(SPACING_MM - BLOCK_MM);
+    // Keep parked blocks off the whole strip, not only the slots. Nothing lies beyond the
+    // outer end that the hand, reaching out from the base, could meet.
+    let u = (theta.cos(), theta.sin());
+    let mut r = 60.0;
+    while r <= WALL_CENTRE_MM + 100.0 {
+        s.keep_out.push((u.0 * r, u.1 * r, BLOCK_MM * 1.2));
+        r += 20.0;
+    }
+    // The palm across the wall (43 mm either side of the tool, 6 mm thick) must pass a
+    // stack's side: a stack's top block this near the strip is moved too.
+    s.stacks_keep_out_mm = 43.0 + 6.0 + BLOCK_MM / 2.0 + 4.0;
+    s.keep_unseen = true;
+    s
+}
+
 impl TaskLogic for Pyramid {
     fn task(&self) -> TaskId {
         TaskId::Pyramid
@@ -80,36 +106,27 @@ impl TaskLogic for Pyramid {
                     ": task 5 needs at least 21 blocks".into(),
                 ));
             }
-            // Of 24 directions, the wall strip with the fewest blocks in it.
+            // Of 24 directions, the wall strip with the fewest blocks to move out of it.
             let best = (0..24)
                 .map(|k| f64::from(k) * std::f64::consts::PI / 12.0)
                 .min_by_key(|&th| {
-                    let slots = pyramid_slots(th, WALL_CENTRE_MM);
+                    let wall = wall_structure(th);
                     p.blocks
                         .iter()
-                        .filter(|b| {
-                            slots
-                                .iter()
-                                .any(|s| b.distance_xy(s.x_mm, s.y_mm) < BLOCK_MM * 1.3)
+                        .filter(|b| wall.in_way(b))
+                        .map(|b| {
+                            // A stack beside the base may be out of the arm's reach (too high
+                            // to point down at, too near to reach at a slant).
+                            if b.level >= 2 && b.x_mm.hypot(b.y_mm) < NEAR_BASE_MM {
+                                UNREACHABLE_COST
+                            } else {
+                                1
+                            }
                         })
-                        .count()
+                        .sum::<u32>()
                 })
                 .unwrap_or(0.0);
-            let slots = pyramid_slots(best, WALL_CENTRE_MM);
-            let mut s = Structure::new(slots, 6.0);
-            s.min_gap_mm = Some(SPACING_MM - BLOCK_MM);
-            // Keep parked blocks off the whole strip, not only the slots.
-            let u = (best.cos(), best.sin());
-            // Nothing lies beyond the outer end that the hand, reaching out from the base,
-            // could meet.
-            let mut r = 60.0;
-            while r <= WALL_CENTRE_MM + 100.0 {
-                s.keep_out.push((u.0 * r, u.1 * r, BLOCK_MM * 1.2));
-                r += 20.0;
-            }
-            // The palm across the wall (43 mm either side of the tool, 6 mm thick) must
-            // pass a stack's side: a stack's top block this near the strip is moved too.
-            s.stacks_keep_out_mm = 43.0 + 6.0 + BLOCK_MM / 2.0 + 4.0;
+            let s = wall_structure(best);
             self.goal = Some(s);
         }
         self.goal.as_mut().map_or(Ok(None), |g| g.next_move(p))
@@ -121,5 +138,51 @@ impl TaskLogic for Pyramid {
 
     fn progress(&self) -> (usize, usize) {
         self.goal.as_ref().map_or((0, 21), Structure::progress)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::autonomy::scene::SeenBlock;
+    use crate::vision::BlockColor;
+
+    fn seen(color: BlockColor, x: f64, y: f64, level: u8) -> SeenBlock {
+        SeenBlock {
+            color,
+            x_mm: x,
+            y_mm: y,
+            top_z_mm: BLOCK_MM * f64::from(level),
+            yaw_rad: 0.0,
+            level,
+            confidence: 1.0,
+        }
+    }
+
+    #[test]
+    fn the_wall_avoids_a_stack_beside_the_base_over_more_single_blocks_elsewhere() {
+        // A two-block stack 76 mm out along +x (the arm cannot pick its top up there), and
+        // two single blocks in every other direction's strip.
+        let mut blocks = vec![
+            seen(BlockColor::Red, 76.0, 0.0, 1),
+            seen(BlockColor::Pink, 76.0, 0.0, 2),
+        ];
+        for k in 1..24 {
+            let th = f64::from(k) * std::f64::consts::PI / 12.0;
+            for r in [210.0, 260.0] {
+                blocks.push(seen(BlockColor::Blue, r * th.cos(), r * th.sin(), 1));
+            }
+        }
+        let p = Percept {
+            time_s: 0.0,
+            blocks,
+        };
+        let mut task = Pyramid::default();
+        let mv = task.next_move(&p).unwrap().unwrap();
+        let wall = task.structure().unwrap();
+        let dir = wall.slots[0].y_mm.atan2(wall.slots[0].x_mm).to_degrees();
+        assert!(dir.abs() > 1.0, "wall at {dir} deg, over the stack: {mv:?}");
+        assert!(!wall.in_way(&p.blocks[1]));
+        assert_ne!(mv.pick.color, BlockColor::Pink, "{mv:?}");
     }
 }

@@ -63,6 +63,9 @@ pub struct Structure {
     /// only within the point's own radius): the hand's palm, 43 mm either side of the
     /// tool, passes over a single block beside a slot but not over a stack.
     pub stacks_keep_out_mm: f64,
+    /// A filled slot where nothing at all is seen stays filled (otherwise only beside the
+    /// base): for a structure whose blocks hide one another.
+    pub keep_unseen: bool,
     /// Slots may be filled in any order (a line); otherwise strictly in order (stacks).
     pub any_order: bool,
     /// With `any_order`, the first this many slots are filled before the others (in any
@@ -88,6 +91,7 @@ impl Structure {
             tol_mm,
             keep_out: Vec::new(),
             stacks_keep_out_mm: 0.0,
+            keep_unseen: false,
             any_order: false,
             lead: 0,
             min_gap_mm: None,
@@ -191,10 +195,13 @@ impl Structure {
                     y_mm: b.y_mm,
                     color: b.color,
                 });
-            } else if seen.is_empty() && x.hypot(y) < BESIDE_BASE_MM {
-                // Nothing at all where a block stood beside the base: the arm standing at the
+            } else if seen.is_empty() && (self.keep_unseen || x.hypot(y) < BESIDE_BASE_MM) {
+                // Nothing at all where a block stood: beside the base the arm standing at the
                 // look pose hides part of it from the camera, which then does not report it
-                // (see the detector's faces beside the arm); it keeps what was known.
+                // (see the detector's faces beside the arm); in a crowded structure the
+                // blocks on it hide it, or their shade its colour. It keeps what was known
+                // (a block put down on it that finds nothing there lands low, is seen there
+                // and corrects it).
             } else if seen.iter().all(|b| b.level < level) {
                 // Nothing as high as the slot: it is empty (whatever was there fell).
                 self.filled[i] = None;
@@ -215,6 +222,16 @@ impl Structure {
         }
     }
 
+    /// Whether a block there would be in the structure's way (unless it is part of it): on
+    /// a slot's footprint or in a kept-out area.
+    pub fn in_way(&self, b: &SeenBlock) -> bool {
+        self.in_footprint(b)
+            || self.keep_out.iter().any(|&(x, y, r)| {
+                let d = b.distance_xy(x, y);
+                d < r || (b.level >= 2 && d < self.stacks_keep_out_mm)
+            })
+    }
+
     fn wrong_here(&self, p: &Percept, filled_ok: &[bool]) -> Vec<SeenBlock> {
         // A block at a slot's footprint that is not that slot's rightful block, or a block in a
         // kept-out area, is in the way: the highest such first, then the nearest the base
@@ -224,12 +241,7 @@ impl Structure {
             .into_iter()
             .filter(|b| {
                 let in_slot = self.is_part(b, filled_ok);
-                let in_way = self.in_footprint(b)
-                    || self.keep_out.iter().any(|&(x, y, r)| {
-                        let d = b.distance_xy(x, y);
-                        d < r || (b.level >= 2 && d < self.stacks_keep_out_mm)
-                    });
-                in_way && !in_slot
+                self.in_way(b) && !in_slot
             })
             .collect();
         wrong.sort_by(|a, b| {
