@@ -182,6 +182,9 @@ impl TaskLogic for LineUp {
             s.any_order = true;
             s.lead = 2;
             s.keep_out = keep_out;
+            // A block that landed a few millimetres towards a neighbour's place would have
+            // that neighbour put down on its edge.
+            s.min_gap_mm = Some(GAP_MM);
             self.goal = Some(s);
         }
         self.goal.as_mut().map_or(Ok(None), |g| g.next_move(p))

@@ -73,7 +73,7 @@ pub struct Structure {
     /// still empty.
     pub lead: usize,
     /// Gap to keep to a neighbour on the same level put down before, mm (None: the slots'
-    /// own places). A wall's blocks land a millimetre or two off; the next one, put down at
+    /// own places; with `any_order`, to any filled neighbour). A wall's blocks land a millimetre or two off; the next one, put down at
     /// its nominal place, would be lowered onto its neighbour's side.
     pub min_gap_mm: Option<f64>,
     /// Other blocks that would do for the last move's slot as well, best first (see
@@ -116,13 +116,30 @@ impl Structure {
             return (x, y);
         };
         let level = self.slots[i].level;
-        for j in 0..i {
-            let Some(f) = self.filled[j].filter(|_| self.slots[j].level == level) else {
-                continue;
+        let want = BLOCK_MM + gap;
+        // The neighbours put down before that landed too close: earlier in build order, or
+        // in a structure filled in any order, any filled one.
+        let before = if self.any_order { self.slots.len() } else { i };
+        let close: Vec<Filled> = (0..before)
+            .filter(|&j| j != i && self.slots[j].level == level)
+            .filter_map(|j| self.filled[j])
+            .filter(|f| (x - f.x_mm).hypot(y - f.y_mm) < want)
+            .collect();
+        if self.any_order && close.len() >= 2 {
+            // Between two (a line's slot whose both neighbours are down): their middle.
+            let (a, b) = (close[0], close[1]);
+            let (mx, my) = ((a.x_mm + b.x_mm) / 2.0, (a.y_mm + b.y_mm) / 2.0);
+            let d = (mx - x).hypot(my - y);
+            let k = if d > MAX_GAP_SHIFT_MM {
+                MAX_GAP_SHIFT_MM / d
+            } else {
+                1.0
             };
+            return (x + (mx - x) * k, y + (my - y) * k);
+        }
+        for f in close {
             let d = (x - f.x_mm).hypot(y - f.y_mm);
-            let want = BLOCK_MM + gap;
-            if d < want && d > 1e-6 {
+            if d > 1e-6 {
                 let shift = (want - d).min(MAX_GAP_SHIFT_MM);
                 x += (x - f.x_mm) / d * shift;
                 y += (y - f.y_mm) / d * shift;
@@ -656,5 +673,39 @@ mod tests {
         s.stacks_keep_out_mm = 0.0;
         let mv = s.next_move(&p).unwrap().unwrap();
         assert!(mv.purpose.contains("slot 1"), "{}", mv.purpose);
+    }
+
+    #[test]
+    fn a_line_slot_moves_off_a_neighbour_or_between_two_that_landed_close() {
+        // Three slots of a line along y, 41 mm apart (3 mm gaps), filled in any order.
+        let slots: Vec<Slot> = [-41.0, 0.0, 41.0]
+            .iter()
+            .zip([BlockColor::Red, BlockColor::Green, BlockColor::Blue])
+            .map(|(&y, c)| Slot {
+                x_mm: 90.0,
+                y_mm: y,
+                level: 1,
+                color: Some(c),
+                yaw_rad: Some(0.0),
+                yaw_must_match: false,
+                pitches_deg: vec![90],
+                supports: Vec::new(),
+            })
+            .collect();
+        let mut s = Structure::new(slots, 6.0);
+        s.any_order = true;
+        s.min_gap_mm = Some(3.0);
+        // The blue one, put down last of the three in build order, landed 3 mm in: the
+        // green one's place moves 3 mm off it.
+        s.observe(&look(vec![seen(BlockColor::Blue, 90.0, 38.0, 1)]));
+        let (x, y) = s.target_xy(1);
+        assert!((x - 90.0).abs() < 1e-9 && (y + 3.0).abs() < 1e-9, "{x} {y}");
+        // Both neighbours down, each 2 mm in from its place: the middle between them.
+        s.observe(&look(vec![
+            seen(BlockColor::Red, 90.0, -38.0, 1),
+            seen(BlockColor::Blue, 90.0, 40.0, 1),
+        ]));
+        let (x, y) = s.target_xy(1);
+        assert!((x - 90.0).abs() < 1e-9 && (y - 1.0).abs() < 1e-9, "{x} {y}");
     }
 }
