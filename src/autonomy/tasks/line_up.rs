@@ -185,6 +185,7 @@ impl TaskLogic for LineUp {
             // A block that landed a few millimetres towards a neighbour's place would have
             // that neighbour put down on its edge.
             s.min_gap_mm = Some(GAP_MM);
+            s.spread_along_line = true;
             self.goal = Some(s);
         }
         self.goal.as_mut().map_or(Ok(None), |g| g.next_move(p))

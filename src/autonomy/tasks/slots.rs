@@ -47,6 +47,9 @@ struct Filled {
     x_mm: f64,
     y_mm: f64,
     color: BlockColor,
+    /// With [`Structure::spread_along_line`], where the slot's block was to go when it was
+    /// first seen there (its neighbours' later looks, each a little off, do not move it).
+    target: Option<(f64, f64)>,
 }
 
 /// The goal structure and what is known of it.
@@ -66,6 +69,10 @@ pub struct Structure {
     /// A filled slot where nothing at all is seen stays filled (otherwise only beside the
     /// base): for a structure whose blocks hide one another.
     pub keep_unseen: bool,
+    /// The slots lie on a line: one between filled slots goes where their blocks' errors,
+    /// spread along the line, put it (a line's end block that landed 5 mm in would
+    /// otherwise leave the last slot before it 5 mm short).
+    pub spread_along_line: bool,
     /// Slots may be filled in any order (a line); otherwise strictly in order (stacks).
     pub any_order: bool,
     /// With `any_order`, the first this many slots are filled before the others (in any
@@ -92,6 +99,7 @@ impl Structure {
             keep_out: Vec::new(),
             stacks_keep_out_mm: 0.0,
             keep_unseen: false,
+            spread_along_line: false,
             any_order: false,
             lead: 0,
             min_gap_mm: None,
@@ -111,6 +119,14 @@ impl Structure {
     /// its nominal place; with [`Structure::min_gap_mm`], moved off a neighbour put down
     /// before it that landed too close.
     pub fn target_xy(&self, i: usize) -> (f64, f64) {
+        if self.spread_along_line {
+            if let Some(t) = self.filled[i].and_then(|f| f.target) {
+                return t;
+            }
+            if let Some(p) = self.spread(i) {
+                return p;
+            }
+        }
         let (mut x, mut y) = self.support_middle(i);
         let Some(gap) = self.min_gap_mm else {
             return (x, y);
@@ -148,6 +164,36 @@ impl Structure {
         (x, y)
     }
 
+    /// With [`Structure::spread_along_line`], where slot `i` goes between the nearest filled
+    /// slots on either side of it along the line: its nominal place moved by what their
+    /// blocks are off theirs, in proportion to where it lies between them. `None` without
+    /// a filled slot on both sides.
+    fn spread(&self, i: usize) -> Option<(f64, f64)> {
+        let first = self.slots.first()?;
+        let last = self.slots.iter().max_by(|a, b| {
+            let d = |s: &Slot| (s.x_mm - first.x_mm).hypot(s.y_mm - first.y_mm);
+            d(a).total_cmp(&d(b))
+        })?;
+        let (ux, uy) = (last.x_mm - first.x_mm, last.y_mm - first.y_mm);
+        let along = |k: usize| self.slots[k].x_mm * ux + self.slots[k].y_mm * uy;
+        let at = along(i);
+        let side = |below: bool| {
+            (0..self.slots.len())
+                .filter(|&k| k != i && (along(k) < at) == below)
+                .filter_map(|k| self.filled[k].map(|f| (k, f)))
+                .min_by(|a, b| (along(a.0) - at).abs().total_cmp(&(along(b.0) - at).abs()))
+        };
+        let ((lo, fl), (hi, fh)) = (side(true)?, side(false)?);
+        let k = (at - along(lo)) / (along(hi) - along(lo));
+        let off = |f: Filled, s: &Slot| (f.x_mm - s.x_mm, f.y_mm - s.y_mm);
+        let (a, b) = (off(fl, &self.slots[lo]), off(fh, &self.slots[hi]));
+        let s = &self.slots[i];
+        Some((
+            s.x_mm + a.0 + (b.0 - a.0) * k,
+            s.y_mm + a.1 + (b.1 - a.1) * k,
+        ))
+    }
+
     fn support_middle(&self, i: usize) -> (f64, f64) {
         let s = &self.slots[i];
         let known: Vec<(f64, f64)> = s
@@ -167,7 +213,9 @@ impl Structure {
     }
 
     fn fits(&self, i: usize, b: &SeenBlock) -> bool {
-        let (x, y) = self.target_xy(i);
+        let (x, y) = self.filled[i]
+            .and_then(|f| f.target)
+            .unwrap_or_else(|| self.target_xy(i));
         b.level == self.slots[i].level
             && b.distance_xy(x, y) <= self.tol_mm
             && self.slots[i].color.is_none_or(|c| c == b.color)
@@ -207,10 +255,16 @@ impl Structure {
                 .collect();
             let level = self.slots[i].level;
             if let Some(b) = seen.iter().find(|b| b.level == level) {
+                let target = self.spread_along_line.then(|| {
+                    self.filled[i]
+                        .and_then(|f| f.target)
+                        .unwrap_or_else(|| self.target_xy(i))
+                });
                 self.filled[i] = self.fits(i, b).then_some(Filled {
                     x_mm: b.x_mm,
                     y_mm: b.y_mm,
                     color: b.color,
+                    target,
                 });
             } else if seen.is_empty() && (self.keep_unseen || x.hypot(y) < BESIDE_BASE_MM) {
                 // Nothing at all where a block stood: beside the base the arm standing at the
@@ -707,5 +761,46 @@ mod tests {
         ]));
         let (x, y) = s.target_xy(1);
         assert!((x - 90.0).abs() < 1e-9 && (y - 1.0).abs() < 1e-9, "{x} {y}");
+    }
+
+    #[test]
+    fn a_line_slot_between_filled_ones_shares_their_blocks_errors() {
+        // Four slots of a line along y, 41 mm apart, built ends first.
+        let slots: Vec<Slot> = [-61.5, 61.5, -20.5, 20.5]
+            .iter()
+            .map(|&y| Slot {
+                x_mm: 90.0,
+                y_mm: y,
+                level: 1,
+                color: None,
+                yaw_rad: Some(0.0),
+                yaw_must_match: false,
+                pitches_deg: vec![90],
+                supports: Vec::new(),
+            })
+            .collect();
+        let mut s = Structure::new(slots, 6.0);
+        s.any_order = true;
+        s.spread_along_line = true;
+        // The far end's block landed 4.5 mm in, the near end's on its place: the two slots
+        // between give up 1.5 and 3 mm, so every gap shrinks by 1.5 mm instead of the last
+        // one by 4.5.
+        s.observe(&look(vec![
+            seen(BlockColor::Red, 90.0, -61.5, 1),
+            seen(BlockColor::Blue, 90.0, 57.0, 1),
+        ]));
+        assert_eq!(s.progress().0, 2);
+        let (x, y) = s.target_xy(2);
+        assert!(
+            (x - 90.0).abs() < 1e-9 && (y + 22.0).abs() < 1e-9,
+            "{x} {y}"
+        );
+        let (_, y) = s.target_xy(3);
+        assert!((y - 17.5).abs() < 1e-9, "{y}");
+        // Without a filled slot on one side, the nominal place.
+        let mut s = Structure::new(s.slots.clone(), 6.0);
+        s.spread_along_line = true;
+        s.observe(&look(vec![seen(BlockColor::Blue, 90.0, 57.0, 1)]));
+        assert!((s.target_xy(2).1 + 20.5).abs() < 1e-9);
     }
 }
