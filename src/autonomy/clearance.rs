@@ -518,4 +518,54 @@ mod tests {
         let lower = Holding::Block(Vector3::new(12.0, 0.0, 0.0));
         assert!(!pose_is_clear(&kin, &q, &p, 15.0, lower, &nobody));
     }
+
+    /// The tip at (150, `y_mm`), `z_mm` high, as steeply down as the arm reaches there.
+    fn down_at(kin: &Kinematics, y_mm: f64, z_mm: f64) -> JointVector {
+        let t = Target {
+            x_mm: 150.0,
+            y_mm,
+            z_mm,
+        };
+        kin.inverse_any_pitch(t, Elbow::Up, &[0.0; 6])
+            .unwrap()
+            .with_rest(&[0.0; 6])
+    }
+
+    #[test]
+    fn a_safe_path_takes_the_first_route_whose_every_leg_is_clear() {
+        let kin = ArmConfig::builtin().kinematics();
+        // A block between a low start and a low destination 110 mm apart.
+        let stack = block(BlockColor::Green, 150.0, 0.0, 1, 0.0);
+        let p = Percept {
+            time_s: 0.0,
+            blocks: vec![stack],
+        };
+        let nobody = |_: &SeenBlock| false;
+        let (from, to) = (down_at(&kin, -55.0, 30.0), down_at(&kin, 55.0, 30.0));
+        let (up, over) = (down_at(&kin, -55.0, 80.0), down_at(&kin, 55.0, 80.0));
+        let speed = [3.0; 6];
+        let path = |routes: &[Vec<JointVector>]| {
+            safe_path(
+                &kin,
+                &from,
+                &to,
+                routes,
+                &speed,
+                1.0,
+                &p,
+                15.0,
+                Holding::AT_TIP,
+                &nobody,
+            )
+        };
+        assert!(
+            path(&[]).is_none(),
+            "straight across, the held block hits the block"
+        );
+        // Up, then across and down onto the destination in one leg: that leg comes down
+        // over the block; the route that goes above the destination first is clear.
+        assert!(path(&[vec![up]]).is_none());
+        let legs = path(&[vec![up], vec![up, over]]).expect("up, over, down");
+        assert_eq!(legs.len(), 3);
+    }
 }
