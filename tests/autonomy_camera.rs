@@ -13,6 +13,29 @@ fn setup() -> HeadlessSetup {
     HeadlessSetup::load(&ArmConfig::builtin(), &dir).unwrap()
 }
 
+/// One look through the simulated camera and the detector at `blocks` laid out on the
+/// pyramid's board (layout seed `seed`), the arm standing at its start pose.
+fn look_at(seed: u64, blocks: Vec<armlab::sim::PlacedBlock>) -> armlab::autonomy::Percept {
+    use armlab::autonomy::headless::Rig;
+    let run = HeadlessRun {
+        task: TaskId::Pyramid,
+        seed,
+        faults: SimFaults::default(),
+        extra_camera_noise: 0.0,
+        blackout: false,
+        max_sim_s: 10.0,
+    };
+    let layout = armlab::sim::Layout {
+        task: Some(TaskId::Pyramid),
+        seed: Some(seed),
+        blocks,
+        holes: Vec::new(),
+    };
+    let mut rig = Rig::with_layout(&setup(), &run, &layout).unwrap();
+    rig.clock.advance(0.2);
+    rig.look().unwrap()
+}
+
 /// Task 2, seed 6: the green block stands 79 mm from the base, where the arm standing up at
 /// the look pose hides it from the camera; the task looks again with the arm leaning aside,
 /// finds it and succeeds.
@@ -75,16 +98,7 @@ fn task_1_rides_out_bus_faults_and_camera_noise_and_reports_them() {
 /// of the whole row, and the whole row was dropped).
 #[test]
 fn a_row_of_touching_blocks_reaching_the_arm_is_seen_block_by_block() {
-    use armlab::autonomy::headless::Rig;
-    use armlab::sim::{BlockColour, Layout, PlacedBlock};
-    let run = HeadlessRun {
-        task: TaskId::Pyramid,
-        seed: 1,
-        faults: SimFaults::default(),
-        extra_camera_noise: 0.0,
-        blackout: false,
-        max_sim_s: 10.0,
-    };
+    use armlab::sim::{BlockColour, PlacedBlock};
     let theta = 60f64.to_radians();
     let colours = [
         BlockColour::Pink,
@@ -108,15 +122,7 @@ fn a_row_of_touching_blocks_reaching_the_arm_is_seen_block_by_block() {
             }
         })
         .collect();
-    let layout = Layout {
-        task: Some(TaskId::Pyramid),
-        seed: Some(1),
-        blocks: blocks.clone(),
-        holes: Vec::new(),
-    };
-    let mut rig = Rig::with_layout(&setup(), &run, &layout).unwrap();
-    rig.clock.advance(0.2);
-    let seen = rig.look().unwrap();
+    let seen = look_at(1, blocks.clone());
     for b in &blocks {
         let found = seen.blocks.iter().find(|s| {
             BlockColour::ALL[s.color.index()] == b.colour
@@ -138,16 +144,7 @@ fn a_row_of_touching_blocks_reaching_the_arm_is_seen_block_by_block() {
 /// was one region too long to be a block and was not reported at all).
 #[test]
 fn blocks_of_one_colour_sharing_a_face_are_each_seen() {
-    use armlab::autonomy::headless::Rig;
-    use armlab::sim::{BlockColour, Layout, PlacedBlock};
-    let run = HeadlessRun {
-        task: TaskId::Pyramid,
-        seed: 1,
-        faults: SimFaults::default(),
-        extra_camera_noise: 0.0,
-        blackout: false,
-        max_sim_s: 10.0,
-    };
+    use armlab::sim::{BlockColour, PlacedBlock};
     let at = |colour, x_mm, y_mm, z_mm| PlacedBlock {
         colour,
         x_mm,
@@ -174,15 +171,7 @@ fn blocks_of_one_colour_sharing_a_face_are_each_seen() {
     ];
     blocks.extend(row.iter().copied());
     blocks.extend(pair.iter().copied());
-    let layout = Layout {
-        task: Some(TaskId::Pyramid),
-        seed: Some(1),
-        blocks,
-        holes: Vec::new(),
-    };
-    let mut rig = Rig::with_layout(&setup(), &run, &layout).unwrap();
-    rig.clock.advance(0.2);
-    let seen = rig.look().unwrap();
+    let seen = look_at(1, blocks);
     for (b, level) in row
         .iter()
         .map(|b| (b, 2))
@@ -210,16 +199,7 @@ fn blocks_of_one_colour_sharing_a_face_are_each_seen() {
 /// whole row and the block were dropped as the arm).
 #[test]
 fn a_block_on_a_row_that_reaches_the_arm_is_seen() {
-    use armlab::autonomy::headless::Rig;
-    use armlab::sim::{BlockColour, Layout, PlacedBlock};
-    let run = HeadlessRun {
-        task: TaskId::Pyramid,
-        seed: 2,
-        faults: SimFaults::default(),
-        extra_camera_noise: 0.0,
-        blackout: false,
-        max_sim_s: 10.0,
-    };
+    use armlab::sim::{BlockColour, PlacedBlock};
     let theta = 60f64.to_radians();
     let at = |colour, r_mm: f64, z_mm| PlacedBlock {
         colour,
@@ -236,15 +216,7 @@ fn a_block_on_a_row_that_reaches_the_arm_is_seen() {
         .collect();
     let on_top = at(Green, 105.0, 57.0);
     blocks.push(on_top);
-    let layout = Layout {
-        task: Some(TaskId::Pyramid),
-        seed: Some(2),
-        blocks: blocks.clone(),
-        holes: Vec::new(),
-    };
-    let mut rig = Rig::with_layout(&setup(), &run, &layout).unwrap();
-    rig.clock.advance(0.2);
-    let seen = rig.look().unwrap();
+    let seen = look_at(2, blocks.clone());
     let found = |b: &PlacedBlock, level: u8| {
         seen.blocks.iter().any(|s| {
             BlockColour::ALL[s.color.index()] == b.colour

@@ -418,15 +418,7 @@ mod tests {
     use crate::vision::BlockColor;
 
     fn block(color: BlockColor, x: f64, y: f64, level: u8, yaw_deg: f64) -> SeenBlock {
-        SeenBlock {
-            color,
-            x_mm: x,
-            y_mm: y,
-            top_z_mm: BLOCK_MM * f64::from(level),
-            yaw_rad: yaw_deg.to_radians(),
-            level,
-            confidence: 1.0,
-        }
+        SeenBlock::exact(color, x, y, level, yaw_deg.to_radians())
     }
 
     /// Pointing down at (150, 0), the tip `z_mm` high, the fingers closing along the world

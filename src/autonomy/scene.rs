@@ -37,6 +37,20 @@ impl SeenBlock {
     pub fn distance_xy(&self, x_mm: f64, y_mm: f64) -> f64 {
         (self.x_mm - x_mm).hypot(self.y_mm - y_mm)
     }
+
+    /// For tests: a block seen exactly, centred at (x, y) on stack level `level`.
+    #[cfg(test)]
+    pub(crate) fn exact(color: BlockColor, x_mm: f64, y_mm: f64, level: u8, yaw_rad: f64) -> Self {
+        SeenBlock {
+            color,
+            x_mm,
+            y_mm,
+            top_z_mm: BLOCK_MM * f64::from(level),
+            yaw_rad,
+            level,
+            confidence: 1.0,
+        }
+    }
 }
 
 impl From<&Detection> for SeenBlock {
@@ -180,15 +194,7 @@ mod tests {
     use super::*;
 
     fn b(color: BlockColor, x: f64, y: f64, level: u8) -> SeenBlock {
-        SeenBlock {
-            color,
-            x_mm: x,
-            y_mm: y,
-            top_z_mm: BLOCK_MM * f64::from(level),
-            yaw_rad: 0.0,
-            level,
-            confidence: 1.0,
-        }
+        SeenBlock::exact(color, x, y, level, 0.0)
     }
 
     #[test]

@@ -90,15 +90,7 @@ mod tests {
     use crate::vision::BlockColor;
 
     fn block(color: BlockColor, x: f64, y: f64, level: u8) -> SeenBlock {
-        SeenBlock {
-            color,
-            x_mm: x,
-            y_mm: y,
-            top_z_mm: BLOCK_MM * f64::from(level),
-            yaw_rad: 0.0,
-            level,
-            confidence: 1.0,
-        }
+        SeenBlock::exact(color, x, y, level, 0.0)
     }
 
     #[test]

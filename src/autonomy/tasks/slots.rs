@@ -516,15 +516,7 @@ mod tests {
     use super::*;
 
     fn seen(color: BlockColor, x: f64, y: f64, level: u8) -> SeenBlock {
-        SeenBlock {
-            color,
-            x_mm: x,
-            y_mm: y,
-            top_z_mm: BLOCK_MM * f64::from(level),
-            yaw_rad: 0.1,
-            level,
-            confidence: 1.0,
-        }
+        SeenBlock::exact(color, x, y, level, 0.1)
     }
 
     #[test]
@@ -729,23 +721,28 @@ mod tests {
         assert!(mv.purpose.contains("slot 1"), "{}", mv.purpose);
     }
 
-    #[test]
-    fn a_line_slot_moves_off_a_neighbour_or_between_two_that_landed_close() {
-        // Three slots of a line along y, 41 mm apart (3 mm gaps), filled in any order.
-        let slots: Vec<Slot> = [-41.0, 0.0, 41.0]
-            .iter()
-            .zip([BlockColor::Red, BlockColor::Green, BlockColor::Blue])
-            .map(|(&y, c)| Slot {
+    /// Slots of a line along y, 90 mm out, at `ys` (build order), of `colors`.
+    fn line_along_y(ys: &[f64], colors: &[Option<BlockColor>]) -> Vec<Slot> {
+        ys.iter()
+            .zip(colors)
+            .map(|(&y, &color)| Slot {
                 x_mm: 90.0,
                 y_mm: y,
                 level: 1,
-                color: Some(c),
+                color,
                 yaw_rad: Some(0.0),
                 yaw_must_match: false,
                 pitches_deg: vec![90],
                 supports: Vec::new(),
             })
-            .collect();
+            .collect()
+    }
+
+    #[test]
+    fn a_line_slot_moves_off_a_neighbour_or_between_two_that_landed_close() {
+        // Three slots of a line along y, 41 mm apart (3 mm gaps), filled in any order.
+        let colors = [BlockColor::Red, BlockColor::Green, BlockColor::Blue].map(Some);
+        let slots = line_along_y(&[-41.0, 0.0, 41.0], &colors);
         let mut s = Structure::new(slots, 6.0);
         s.any_order = true;
         s.min_gap_mm = Some(3.0);
@@ -766,19 +763,7 @@ mod tests {
     #[test]
     fn a_line_slot_between_filled_ones_shares_their_blocks_errors() {
         // Four slots of a line along y, 41 mm apart, built ends first.
-        let slots: Vec<Slot> = [-61.5, 61.5, -20.5, 20.5]
-            .iter()
-            .map(|&y| Slot {
-                x_mm: 90.0,
-                y_mm: y,
-                level: 1,
-                color: None,
-                yaw_rad: Some(0.0),
-                yaw_must_match: false,
-                pitches_deg: vec![90],
-                supports: Vec::new(),
-            })
-            .collect();
+        let slots = line_along_y(&[-61.5, 61.5, -20.5, 20.5], &[None; 4]);
         let mut s = Structure::new(slots, 6.0);
         s.any_order = true;
         s.spread_along_line = true;

@@ -203,7 +203,9 @@ fn face_candidates(
         .copied()
         .filter(|c| votes[c.index()] as f64 >= 0.35 * expected_area)
         .collect();
-    let many = face.area_px as f64 > 1.6 * expected_area && split.len() >= 2;
+    // A face larger than one block may hold several blocks; of two colours or more, it does.
+    let several = face.area_px as f64 > 1.6 * expected_area;
+    let many = several && split.len() >= 2;
     let chosen: Vec<(BlockColor, bool)> = if many {
         split.into_iter().map(|c| (c, true)).collect()
     } else if best_frac >= d.min_color_fraction {
@@ -222,8 +224,6 @@ fn face_candidates(
         z_mm: face.mean_z_mm,
         registered: parallax.is_some(),
     };
-    // A face larger than one block may hold several blocks of one colour.
-    let several = face.area_px as f64 > 1.6 * expected_area;
     for (color, certain) in chosen {
         let (shapes, aligned) = if certain {
             let o = color_outline(det, hm, frame, bits, &face_masks, color, several)?;

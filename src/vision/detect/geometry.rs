@@ -51,8 +51,13 @@ pub(crate) struct Candidate {
     pub expected_side_px: f64,
 }
 
-/// Outline, rectangle and edge orientation of the largest region in a mask laid on `ebox`.
-pub(crate) fn shape_of(mask: &[u8], ebox: Rect) -> Result<Option<Shape>, VisionError> {
+/// The outer outlines of the regions in a mask laid on `ebox`, their points moved by
+/// `offset`.
+pub(crate) fn outlines(
+    mask: &[u8],
+    ebox: Rect,
+    offset: Point,
+) -> Result<Vector<Vector<Point>>, VisionError> {
     let m = Mat::new_rows_cols_with_data::<u8>(ebox.height, ebox.width, mask)
         .doing("wrapping a region")?;
     let mut contours = Vector::<Vector<Point>>::new();
@@ -61,9 +66,15 @@ pub(crate) fn shape_of(mask: &[u8], ebox: Rect) -> Result<Option<Shape>, VisionE
         &mut contours,
         imgproc::RETR_EXTERNAL,
         imgproc::CHAIN_APPROX_NONE,
-        Point::new(ebox.x, ebox.y),
+        offset,
     )
     .doing("outlining a region")?;
+    Ok(contours)
+}
+
+/// Outline, rectangle and edge orientation of the largest region in a mask laid on `ebox`.
+pub(crate) fn shape_of(mask: &[u8], ebox: Rect) -> Result<Option<Shape>, VisionError> {
+    let contours = outlines(mask, ebox, Point::new(ebox.x, ebox.y))?;
     let mut best: Option<(f64, Vector<Point>)> = None;
     for c in contours {
         let a = imgproc::contour_area(&c, false).doing("measuring a region")?;

@@ -5,9 +5,9 @@
 //! colour, and two of them side by side are one region as long as two blocks: each is a block
 //! of its own.
 
-use super::geometry::{Shape, shape_of};
+use super::geometry::{Shape, outlines, shape_of};
 use crate::vision::{CvContext, VisionError};
-use opencv::core::{Mat, Point, Rect, Scalar, Vector};
+use opencv::core::{Mat, Point, Rect, Scalar};
 use opencv::imgproc;
 use opencv::prelude::*;
 
@@ -47,17 +47,7 @@ pub(crate) fn pieces(
 
 /// Each connected region of `mask` as a mask of its own.
 fn regions(mask: &[u8], ebox: Rect) -> Result<Vec<Vec<u8>>, VisionError> {
-    let m = Mat::new_rows_cols_with_data::<u8>(ebox.height, ebox.width, mask)
-        .doing("wrapping a colour region")?;
-    let mut contours = Vector::<Vector<Point>>::new();
-    imgproc::find_contours(
-        &m,
-        &mut contours,
-        imgproc::RETR_EXTERNAL,
-        imgproc::CHAIN_APPROX_NONE,
-        Point::new(0, 0),
-    )
-    .doing("outlining colour regions")?;
+    let contours = outlines(mask, ebox, Point::new(0, 0))?;
     let mut out = Vec::with_capacity(contours.len());
     for i in 0..contours.len() {
         let mut filled = Mat::zeros(ebox.height, ebox.width, opencv::core::CV_8UC1)
