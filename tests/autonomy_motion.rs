@@ -263,3 +263,39 @@ fn survey() {
     }
     println!("{ok} of {} succeeded", b - a + 1);
 }
+
+#[test]
+fn blocks_the_camera_loses_beside_the_base_are_still_gone_round() {
+    // The camera above does not see blocks within 110 mm of the base axis after its first
+    // look (the arm at the look pose stands over them): the line of task 3 runs 86-90 mm
+    // from the base, so its blocks drop out of sight as they are put down. The runner keeps
+    // them from earlier looks, with the yaw their places gave them, so that the arm's ways
+    // go round them as if it saw them.
+    let setup = setup();
+    let run = HeadlessRun {
+        task: TaskId::LineUp,
+        seed: 20,
+        faults: SimFaults::default(),
+        extra_camera_noise: 0.0,
+        blackout: false,
+        max_sim_s: 200.0,
+    };
+    let mut shaded = |rig: &mut Rig| {
+        let first_look = rig.clock.now_s() < 1.0;
+        let mut p = oracle(rig)?;
+        p.blocks
+            .retain(|b| first_look || b.x_mm.hypot(b.y_mm) > 110.0);
+        Ok(p)
+    };
+    let o = run_headless_with_eyes(&setup, &run, &mut shaded, |_| ()).unwrap();
+    println!("{}", o.report);
+    assert!(o.report.success, "{}", o.report);
+    // No more brushes with blocks than with the whole board in sight.
+    let seeing = run_headless_with_eyes(&setup, &run, &mut oracle, |_| ()).unwrap();
+    assert!(
+        o.report.collisions.with_blocks <= seeing.report.collisions.with_blocks,
+        "{}\nin full sight: {}",
+        o.report,
+        seeing.report
+    );
+}

@@ -7,6 +7,7 @@ pub mod accuracy;
 pub mod clearance;
 pub mod config;
 pub mod headless;
+pub mod looks;
 pub mod motion;
 pub mod pilot;
 pub mod planner;

@@ -5,6 +5,7 @@
 
 use super::clearance::{Holding, safe_path};
 use super::config::AutonomyConfig;
+use super::looks::{merge_looks, remember_hidden, unaccounted_for};
 use super::motion::{Motion, joint_move, line_move};
 use super::planner::{Access, PlanError, Planner, closing_yaw, wrap_quarter};
 use super::scene::{BLOCK_MM, Percept, SeenBlock};
@@ -13,6 +14,7 @@ use super::tasks::{Move, TaskError, TaskLogic};
 use crate::arm::{ArmCommand, ArmTelemetry};
 use crate::config::ArmConfig;
 use crate::kinematics::{Elbow, JOINT_COUNT, Joint, JointVector, Target};
+use crate::vision::BlockColor;
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -147,25 +149,6 @@ fn block_name(b: &SeenBlock) -> String {
 
 fn place_name(b: &SeenBlock) -> String {
     format!("the place for the {:?} block", b.color).to_lowercase()
-}
-
-/// The blocks of look `now`, and those of look `before` that `now` does not show (hidden by
-/// the arm from where it looked): nothing moved between the two.
-fn merge_looks(now: Percept, before: &Percept) -> Percept {
-    let mut blocks = now.blocks.clone();
-    for b in &before.blocks {
-        let seen_now = now
-            .blocks
-            .iter()
-            .any(|n| n.color == b.color && n.distance_xy(b.x_mm, b.y_mm) < BLOCK_MM / 2.0);
-        if !seen_now {
-            blocks.push(*b);
-        }
-    }
-    Percept {
-        time_s: now.time_s,
-        blocks,
-    }
 }
 
 /// Settling tolerance at the end of a motion, radians (a little over one AX-12A tick).
@@ -655,14 +638,17 @@ impl TaskRun {
                     return Err(format!("the camera failed: {e}"));
                 }
                 if let Some(p) = percept {
-                    let p = match self.earlier_look.take() {
-                        Some(before) => merge_looks(p, &before),
-                        None => p,
-                    };
                     self.look_asked_s = None;
                     self.counts.looks += 1;
+                    // The release is judged by this look alone; the plans after it go by
+                    // what is known of the board.
                     let checking = self.state == State::CheckRelease;
                     let verdict = checking.then(|| self.check_release(&p));
+                    let p = match (self.earlier_look.take(), &self.percept) {
+                        (Some(before), _) => merge_looks(p, &before),
+                        (None, Some(before)) => remember_hidden(p, before),
+                        (None, None) => p,
+                    };
                     self.percept = Some(p);
                     let reason = match verdict {
                         Some(Ok(msg)) => msg,
@@ -686,7 +672,17 @@ impl TaskRun {
                     .percept
                     .clone()
                     .ok_or("planning without a look at the board")?;
-                match self.logic.next_move(&percept) {
+                let next = self.logic.next_move(&percept);
+                let unseen = unaccounted_for(&self.logic.colors_needed(), &percept);
+                match next {
+                    // A block the goal needs is not seen, nor can it be under a stack seen,
+                    // though this move does not need it: it may stand where the arm hides it,
+                    // and the ways planned now would not go round it. Look for it first.
+                    Ok(Some(_))
+                        if unseen.is_some() && self.extra_looks < LEANING_LOOKS_DEG.len() =>
+                    {
+                        self.look_leaning(now, percept, unseen.unwrap_or(BlockColor::Black));
+                    }
                     Ok(None) => {
                         self.plan = None;
                         self.go(State::Done, now, "the goal is reached");
@@ -720,21 +716,7 @@ impl TaskRun {
                         }
                     },
                     Err(TaskError::Missing(c)) if self.extra_looks < LEANING_LOOKS_DEG.len() => {
-                        // Perhaps the arm hides it: look again leaning away, one side then
-                        // the other, keeping what the looks before saw.
-                        let lean = LEANING_LOOKS_DEG[self.extra_looks];
-                        self.extra_looks += 1;
-                        self.look_now_rad = self.look_rad;
-                        self.look_now_rad[Joint::Shoulder.index()] = lean.to_radians();
-                        self.earlier_look = Some(percept);
-                        self.go(
-                            State::Detect,
-                            now,
-                            format!(
-                                "the {c:?} block is not seen: looking again with the arm leaning aside"
-                            )
-                            .to_lowercase(),
-                        );
+                        self.look_leaning(now, percept, c);
                     }
                     Err(e) => {
                         self.go(State::Aborted, now, e.to_string());
@@ -1498,6 +1480,22 @@ impl TaskRun {
         Err(e)
     }
 
+    /// Looks again with the arm leaning away, one side then the other (the arm standing up
+    /// may hide the `missing` block), keeping what the looks before saw.
+    fn look_leaning(&mut self, now: f64, percept: Percept, missing: BlockColor) {
+        let lean = LEANING_LOOKS_DEG[self.extra_looks];
+        self.extra_looks += 1;
+        self.look_now_rad = self.look_rad;
+        self.look_now_rad[Joint::Shoulder.index()] = lean.to_radians();
+        self.earlier_look = Some(percept);
+        self.go(
+            State::Detect,
+            now,
+            format!("the {missing:?} block is not seen: looking again with the arm leaning aside")
+                .to_lowercase(),
+        );
+    }
+
     /// Until the next look, the block just released is taken to stand where it was put (so
     /// the way out keeps clear of it) and no longer where it was picked up.
     fn assume_placed(&mut self) {
@@ -1512,6 +1510,10 @@ impl TaskRun {
             y_mm: t.y_mm,
             top_z_mm: t.support_z_mm + BLOCK_MM,
             level: ((t.support_z_mm / BLOCK_MM).round() as u8).saturating_add(1),
+            // Put down square to its place where the place wants a yaw (a way that cannot
+            // give it is no way: see the pitch search), as it was otherwise (near enough:
+            // the base's turn shifts it by a quarter turn's worth at most).
+            yaw_rad: t.yaw_rad.unwrap_or(b.yaw_rad),
             ..b
         });
     }

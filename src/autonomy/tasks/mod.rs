@@ -90,6 +90,14 @@ pub trait TaskLogic: Send + std::fmt::Debug {
             .map_or_else(Vec::new, |g| g.alternatives().to_vec())
     }
 
+    /// The colours of the blocks the goal needs, as far as it knows them yet (those its
+    /// structure's slots ask for): the runner looks for one it does not see before it
+    /// plans, as the ways it plans must go round it.
+    fn colors_needed(&self) -> Vec<BlockColor> {
+        self.structure()
+            .map_or_else(Vec::new, |g| g.colors().collect())
+    }
+
     /// Blocks in place and blocks in all, for the progress display.
     fn progress(&self) -> (usize, usize);
 

@@ -367,6 +367,11 @@ impl Structure {
         })
     }
 
+    /// The colours its slots ask for, in slot order.
+    pub fn colors(&self) -> impl Iterator<Item = BlockColor> + '_ {
+        self.slots.iter().filter_map(|s| s.color)
+    }
+
     /// Other blocks that would do for the last move's slot as well, best first.
     pub fn alternatives(&self) -> &[Move] {
         &self.alternatives

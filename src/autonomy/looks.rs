@@ -1,0 +1,144 @@
+//! What is known of the board from the camera's looks: a look from the look pose misses
+//! what the arm standing there hides or shades (the board around its base), so the runner
+//! keeps what earlier looks saw until a look shows it gone.
+
+use super::scene::{BLOCK_MM, Percept};
+use crate::vision::BlockColor;
+
+/// The blocks of look `now`, and those of look `before` that `now` does not show (hidden by
+/// the arm from where it looked): nothing moved between the two.
+pub fn merge_looks(now: Percept, before: &Percept) -> Percept {
+    let mut blocks = now.blocks.clone();
+    for b in &before.blocks {
+        let seen_now = now
+            .blocks
+            .iter()
+            .any(|n| n.color == b.color && n.distance_xy(b.x_mm, b.y_mm) < BLOCK_MM / 2.0);
+        if !seen_now {
+            blocks.push(*b);
+        }
+    }
+    Percept {
+        time_s: now.time_s,
+        blocks,
+    }
+}
+
+/// The blocks of look `now`, and those of the look before it that `now` has lost without a
+/// trace: no block of that colour is seen anywhere and nothing at all where it stood. The
+/// arm standing at the look pose shades, or hides, parts of the board, and a block there
+/// drops out of one look and comes back in the next; it is still there, and the ways the
+/// arm plans must still go round it. (The block the arm has just put down is in `before`
+/// where it was put, so it too is remembered there if the look after the release misses it.)
+pub fn remember_hidden(now: Percept, before: &Percept) -> Percept {
+    if now.blocks.is_empty() {
+        // A blank look (a camera gone dark, the board cleared) is not filled in from memory:
+        // the task must see that it sees nothing.
+        return now;
+    }
+    let mut blocks = now.blocks.clone();
+    for b in &before.blocks {
+        let lost = !now
+            .blocks
+            .iter()
+            .any(|n| n.color == b.color || n.distance_xy(b.x_mm, b.y_mm) < BLOCK_MM * 0.75);
+        if lost {
+            blocks.push(*b);
+        }
+    }
+    Percept {
+        time_s: now.time_s,
+        blocks,
+    }
+}
+
+/// A colour of `needed` not seen in `p` when fewer blocks are seen than needed, counting
+/// those that the stacks seen may hide (a stack's top at level n stands on n - 1 blocks).
+pub fn unaccounted_for(needed: &[BlockColor], p: &Percept) -> Option<BlockColor> {
+    let accounted: usize = p.blocks.iter().map(|b| usize::from(b.level.max(1))).sum();
+    if accounted >= needed.len() {
+        return None;
+    }
+    needed.iter().copied().find(|&c| p.find(c).is_none())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::autonomy::scene::SeenBlock;
+
+    fn look(blocks: Vec<SeenBlock>) -> Percept {
+        Percept {
+            time_s: 0.0,
+            blocks,
+        }
+    }
+
+    fn block(color: BlockColor, x: f64, y: f64, level: u8) -> SeenBlock {
+        SeenBlock::exact(color, x, y, level, 0.0)
+    }
+
+    #[test]
+    fn a_block_lost_without_a_trace_is_remembered_where_it_was() {
+        let before = look(vec![
+            block(BlockColor::Black, 90.0, -20.0, 1),
+            block(BlockColor::Red, 150.0, 60.0, 1),
+        ]);
+        let now = look(vec![block(BlockColor::Red, 150.5, 60.2, 1)]);
+        let known = remember_hidden(now, &before);
+        assert_eq!(known.blocks.len(), 2, "{known:?}");
+        let black = known.find(BlockColor::Black).expect("black remembered");
+        assert_eq!((black.x_mm, black.y_mm), (90.0, -20.0));
+    }
+
+    #[test]
+    fn a_block_seen_elsewhere_or_covered_is_not_remembered() {
+        let before = look(vec![
+            block(BlockColor::Black, 90.0, -20.0, 1),
+            block(BlockColor::Green, -60.0, 140.0, 1),
+            block(BlockColor::Red, 150.0, 60.0, 1),
+        ]);
+        let now = look(vec![
+            // Black moved (knocked, or put elsewhere).
+            block(BlockColor::Black, 200.0, 10.0, 1),
+            // Something else stands where green stood: green is under it or gone.
+            block(BlockColor::Blue, -58.0, 150.0, 2),
+            block(BlockColor::Red, 150.0, 60.0, 1),
+        ]);
+        let known = remember_hidden(now.clone(), &before);
+        assert_eq!(known.blocks, now.blocks);
+    }
+
+    #[test]
+    fn a_blank_look_is_not_filled_in() {
+        let before = look(vec![block(BlockColor::Black, 90.0, -20.0, 1)]);
+        assert!(remember_hidden(look(Vec::new()), &before).blocks.is_empty());
+    }
+
+    #[test]
+    fn a_needed_colour_is_unaccounted_for_only_when_no_stack_can_hide_it() {
+        let needed = [BlockColor::Black, BlockColor::Red, BlockColor::Green];
+        let stack = look(vec![
+            block(BlockColor::Black, 90.0, -20.0, 1),
+            block(BlockColor::Red, 150.0, 60.0, 2),
+        ]);
+        assert_eq!(
+            unaccounted_for(&needed, &stack),
+            None,
+            "green may be under red"
+        );
+        let flat = look(vec![
+            block(BlockColor::Black, 90.0, -20.0, 1),
+            block(BlockColor::Red, 150.0, 60.0, 1),
+        ]);
+        assert_eq!(unaccounted_for(&needed, &flat), Some(BlockColor::Green));
+    }
+
+    #[test]
+    fn looks_from_two_poses_add_up() {
+        let before = look(vec![block(BlockColor::Black, 90.0, -20.0, 1)]);
+        let now = look(vec![block(BlockColor::Red, 150.0, 60.0, 1)]);
+        let both = merge_looks(now, &before);
+        assert!(both.find(BlockColor::Black).is_some() && both.find(BlockColor::Red).is_some());
+    }
+}
