@@ -367,6 +367,53 @@ impl Structure {
         })
     }
 
+    /// The move that puts block `b` in slot `target`, on what really stands under it.
+    fn to_slot(&self, p: &Percept, target: usize, b: SeenBlock, how: &str) -> Move {
+        let slot = &self.slots[target];
+        let (tx, ty) = self.target_xy(target);
+        let support_z = f64::from(slot.level - 1) * BLOCK_MM;
+        let support_z = if slot.level > 1 {
+            // Stand on what is really there.
+            p.blocks
+                .iter()
+                .filter(|b| b.distance_xy(tx, ty) < BLOCK_MM * 0.75 && b.level == slot.level - 1)
+                .map(|b| b.top_z_mm)
+                .fold(support_z, |acc, z| {
+                    if (z - support_z).abs() < 15.0 { z } else { acc }
+                })
+        } else {
+            0.0
+        };
+        Move {
+            pick: b,
+            place: PlaceTarget {
+                x_mm: tx,
+                y_mm: ty,
+                support_z_mm: support_z,
+                yaw_rad: slot.yaw_rad,
+                yaw_must_match: slot.yaw_must_match,
+                pitches_deg: slot.pitches_deg.clone(),
+            },
+            purpose: format!("{:?} {how} slot {} (level {})", b.color, target + 1, slot.level)
+                .to_lowercase(),
+        }
+    }
+
+    /// The empty slot that block `b`, in the way where it stands, is meant for and stands
+    /// next to (put down there a little off, or nudged): it moves straight in, not aside
+    /// first and back again. Its supports must stand (`ok`).
+    fn own_slot_near(&self, b: &SeenBlock, ok: &[bool]) -> Option<usize> {
+        (0..self.slots.len()).find(|&i| {
+            let (x, y) = self.target_xy(i);
+            let slot = &self.slots[i];
+            !ok[i]
+                && slot.color == Some(b.color)
+                && slot.level == b.level
+                && slot.supports.iter().all(|&k| ok[k])
+                && b.distance_xy(x, y) < BLOCK_MM * 0.75
+        })
+    }
+
     /// The colours its slots ask for, in slot order.
     pub fn colors(&self) -> impl Iterator<Item = BlockColor> + '_ {
         self.slots.iter().filter_map(|s| s.color)
@@ -389,11 +436,18 @@ impl Structure {
         let wrong = self.wrong_here(p, &ok);
         if let Some((&b, others)) = wrong.split_first() {
             // The others are parked first if this one cannot be reached.
-            self.alternatives = others
+            let mut alternatives: Vec<Move> = others
                 .iter()
                 .take(MAX_ALTERNATIVES)
                 .filter_map(|&o| self.park(p, o, "move").ok())
                 .collect();
+            if let Some(i) = self.own_slot_near(&b, &ok) {
+                // Parking it is the way out if it cannot go straight in.
+                alternatives.insert(0, self.park(p, b, "move")?);
+                self.alternatives = alternatives;
+                return Ok(Some(self.to_slot(p, i, b, "back into")));
+            }
+            self.alternatives = alternatives;
             return self.park(p, b, "move").map(Some);
         }
         let Some(first_empty) = (0..self.slots.len()).find(|&i| !ok[i]) else {
@@ -450,39 +504,8 @@ impl Structure {
             (first_empty, best_for(first_empty))
         };
         let slot = self.slots[target].clone();
-        let (tx, ty) = self.target_xy(target);
-        let support_z = f64::from(slot.level - 1) * BLOCK_MM;
-        let support_z = if slot.level > 1 {
-            // Stand on what is really there.
-            p.blocks
-                .iter()
-                .filter(|b| b.distance_xy(tx, ty) < BLOCK_MM * 0.75 && b.level == slot.level - 1)
-                .map(|b| b.top_z_mm)
-                .fold(support_z, |acc, z| {
-                    if (z - support_z).abs() < 15.0 { z } else { acc }
-                })
-        } else {
-            0.0
-        };
-        let to_slot = |b: SeenBlock| Move {
-            pick: b,
-            place: PlaceTarget {
-                x_mm: tx,
-                y_mm: ty,
-                support_z_mm: support_z,
-                yaw_rad: slot.yaw_rad,
-                yaw_must_match: slot.yaw_must_match,
-                pitches_deg: slot.pitches_deg.clone(),
-            },
-            purpose: format!(
-                "{:?} to slot {} (level {})",
-                b.color,
-                target + 1,
-                slot.level
-            )
-            .to_lowercase(),
-        };
-        self.alternatives = match wanted {
+        let to_slot = |b: SeenBlock| self.to_slot(p, target, b, "to");
+        let alternatives = match wanted {
             Some(w) => ranked_for(target)
                 .into_iter()
                 .filter(|b| b != &w)
@@ -491,8 +514,10 @@ impl Structure {
                 .collect(),
             None => Vec::new(),
         };
-        match wanted {
-            Some(b) => Ok(Some(to_slot(b))),
+        let wanted_move = wanted.map(to_slot);
+        self.alternatives = alternatives;
+        match wanted_move {
+            Some(mv) => Ok(Some(mv)),
             None => {
                 // The block needed is hidden under a stack: take the tallest stack's top off.
                 let color = slot.color.unwrap_or(BlockColor::Black);
