@@ -299,3 +299,46 @@ fn blocks_the_camera_loses_beside_the_base_are_still_gone_round() {
         seeing.report
     );
 }
+
+#[test]
+fn a_relayed_block_is_picked_up_again_straight_from_above_its_spot() {
+    // Task 3, seed 1: blocks far out are picked up tilted and cannot be put in the line as
+    // held; each goes to a relay spot first. Once it is down there as planned, the arm takes
+    // it up again at once (no swing to the look pose and back), and the line still comes out
+    // right: the release at the line is checked by a look as every other.
+    use armlab::autonomy::State;
+    let o = run(TaskId::LineUp, 1);
+    let mut straight_on = 0;
+    for (i, t) in o.log.iter().enumerate() {
+        if !(t.from == State::Retreat && t.to == State::MoveToPreGrasp) {
+            continue;
+        }
+        assert!(t.reason.contains("picking the block up again there"), "{t}");
+        let leg = o.log[..i]
+            .iter()
+            .rposition(|u| u.from == State::Plan)
+            .unwrap();
+        assert!(
+            o.log[leg].reason.contains("relay spot first"),
+            "{}",
+            o.log[leg]
+        );
+        assert!(
+            o.log[leg..i]
+                .iter()
+                .all(|u| u.to != State::CheckRelease && u.to != State::Detect),
+            "{:#?}",
+            &o.log[leg..=i]
+        );
+        straight_on += 1;
+    }
+    assert!(straight_on > 0, "no relay went straight on: {:#?}", o.log);
+    assert!(o.report.success, "{}", o.report);
+    // Every placement in the line was looked at.
+    let checked = o
+        .log
+        .iter()
+        .filter(|t| t.from == State::CheckRelease && t.reason.contains("placed"))
+        .count();
+    assert!(checked >= 8, "{checked} releases checked");
+}

@@ -2,7 +2,7 @@
 //! what the arm standing there hides or shades (the board around its base), so the runner
 //! keeps what earlier looks saw until a look shows it gone.
 
-use super::scene::{BLOCK_MM, Percept};
+use super::scene::{BLOCK_MM, Percept, SeenBlock};
 use crate::vision::BlockColor;
 
 /// The blocks of look `now`, and those of look `before` that `now` does not show (hidden by
@@ -60,6 +60,26 @@ pub fn unaccounted_for(needed: &[BlockColor], p: &Percept) -> Option<BlockColor>
         return None;
     }
     needed.iter().copied().find(|&c| p.find(c).is_none())
+}
+
+/// Whether `s` is the block `b` as seen before (same colour, within 5 mm).
+pub fn is_same_block(s: &SeenBlock, b: &SeenBlock) -> bool {
+    s.color == b.color && s.distance_xy(b.x_mm, b.y_mm) < 5.0
+}
+
+/// Takes block `b` off the board `p` knows. The stack it was taken off stays: its new top
+/// has not been seen yet, but the arm must not run into it (its colour here is a stand-in
+/// until the next look tells).
+pub fn take_off(p: &mut Percept, b: &SeenBlock) {
+    p.blocks.retain(|s| !is_same_block(s, b));
+    if b.level > 1 {
+        p.blocks.push(SeenBlock {
+            top_z_mm: b.top_z_mm - BLOCK_MM,
+            level: b.level - 1,
+            confidence: 0.0,
+            ..*b
+        });
+    }
 }
 
 #[cfg(test)]
@@ -132,6 +152,28 @@ mod tests {
             block(BlockColor::Red, 150.0, 60.0, 1),
         ]);
         assert_eq!(unaccounted_for(&needed, &flat), Some(BlockColor::Green));
+    }
+
+    #[test]
+    fn a_block_taken_off_a_stack_leaves_the_stack_under_it() {
+        let mut p = look(vec![
+            block(BlockColor::Green, 100.0, 50.0, 3),
+            block(BlockColor::Red, 150.0, 60.0, 1),
+        ]);
+        let green = p.blocks[0];
+        take_off(&mut p, &green);
+        let under: Vec<&SeenBlock> = p
+            .blocks
+            .iter()
+            .filter(|b| b.distance_xy(100.0, 50.0) < 1.0)
+            .collect();
+        assert_eq!(under.len(), 1, "{p:?}");
+        assert_eq!(under[0].level, 2);
+        assert!((under[0].top_z_mm - 2.0 * BLOCK_MM).abs() < 1e-9);
+        // A block on the board leaves nothing.
+        let red = p.find(BlockColor::Red).unwrap();
+        take_off(&mut p, &red);
+        assert_eq!(p.blocks.len(), 1, "{p:?}");
     }
 
     #[test]

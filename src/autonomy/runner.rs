@@ -5,7 +5,7 @@
 
 use super::clearance::{Holding, safe_path};
 use super::config::AutonomyConfig;
-use super::looks::{merge_looks, remember_hidden, unaccounted_for};
+use super::looks::{is_same_block, merge_looks, remember_hidden, take_off, unaccounted_for};
 use super::motion::{Motion, joint_move, line_move};
 use super::planner::{Access, PlanError, Planner, closing_yaw, wrap_quarter};
 use super::scene::{BLOCK_MM, Percept, SeenBlock};
@@ -80,6 +80,9 @@ struct Plan {
     /// Where the held block's centre is from the tip, in the tool's frame, mm (lower down
     /// the fingers when it was taken above its centre).
     held_in_tool_mm: Vector3<f64>,
+    /// For a relay's first leg, the second: the block picked up again where the first puts
+    /// it down (planned on the board as the first leaves it).
+    then: Option<Box<Plan>>,
 }
 
 /// Grip wanted.
@@ -124,6 +127,10 @@ const LIFTS_BEFORE_TRANSIT_MM: [f64; 2] = [60.0, 120.0];
 /// (open, they reach 15 mm past the tip and the block stands 19 mm above its centre).
 const RETREAT_CLEAR_MM: f64 = 45.0;
 
+/// How far the arm rises from above a relay spot before it turns to pick the block up again
+/// there, mm.
+const REGRASP_LIFT_MM: f64 = 50.0;
+
 /// Pitch changes tried for those lifts, nearest first, degrees.
 const LIFT_PITCH_CHANGES_DEG: [f64; 7] = [0.0, 10.0, -10.0, 20.0, -20.0, 30.0, -30.0];
 
@@ -135,11 +142,6 @@ const PLANS_PER_STEP: u32 = 400;
 /// At most this many blocks are tried by way of a relay for one step (see
 /// [`TaskRun::plan_with_alternatives`]).
 const MAX_RELAYED_CANDIDATES: usize = 3;
-
-/// Whether `s` is the block `b` as seen before (same colour, within 5 mm).
-fn is_same_block(s: &SeenBlock, b: &SeenBlock) -> bool {
-    s.color == b.color && s.distance_xy(b.x_mm, b.y_mm) < 5.0
-}
 
 /// What the planner calls block `b`, and its place, in its errors (the way clearing tells
 /// from them which of the two was blocked).
@@ -200,6 +202,11 @@ pub struct TaskRun {
     backing_off: bool,
     /// The last descent stopped short of its access: the way up starts where it stopped.
     stopped_short: bool,
+    /// The release being retreated from stopped short (it touched something on the way
+    /// down): where the block is, only a look can say.
+    released_short: bool,
+    /// The next move to a pre-grasp starts right above a relay spot.
+    regrasp: bool,
     counts: RunCounts,
     log: Vec<Transition>,
     reason: Option<String>,
@@ -250,6 +257,8 @@ impl TaskRun {
             touched: None,
             backing_off: false,
             stopped_short: false,
+            released_short: false,
+            regrasp: false,
             counts: RunCounts::default(),
             log: Vec::new(),
             reason: None,
@@ -727,16 +736,24 @@ impl TaskRun {
                 if self.motions.is_empty() {
                     let plan = self.plan.clone().ok_or("no plan")?;
                     self.grip = Grip::Open;
-                    let from = self.last_goal;
-                    let here = self.planner.kin.forward(&from);
-                    // The block to pick counts in full: the fingers must come in above it.
-                    let ms = self.path(
-                        &from,
-                        &plan.pick.above_rad,
-                        (here.x_mm, here.y_mm),
-                        Holding::Nothing,
-                        &|_| false,
-                    );
+                    let ms = match std::mem::take(&mut self.regrasp) {
+                        true => self
+                            .regrasp_path(&plan)
+                            .ok_or("no clear way back to the relay")?,
+                        false => {
+                            let from = self.last_goal;
+                            let here = self.planner.kin.forward(&from);
+                            // The block to pick counts in full: the fingers must come in
+                            // above it.
+                            self.path(
+                                &from,
+                                &plan.pick.above_rad,
+                                (here.x_mm, here.y_mm),
+                                Holding::Nothing,
+                                &|_| false,
+                            )
+                        }
+                    };
                     self.start_motions(now, ms);
                 }
                 if self.run_motion(now, t, out)? {
@@ -856,6 +873,7 @@ impl TaskRun {
             State::Retreat => {
                 if self.motions.is_empty() {
                     let plan = self.plan.clone().ok_or("no plan")?;
+                    self.released_short = self.stopped_short;
                     let mut ms = vec![self.way_up(&plan.place)?];
                     // Out of a short approach the open fingers still straddle the block just
                     // put down: on up until they are clear of it before any swing.
@@ -872,7 +890,25 @@ impl TaskRun {
                     self.start_motions(now, ms);
                 }
                 if self.run_motion(now, t, out)? {
-                    self.go(State::CheckRelease, now, "clear of the block");
+                    let then = self.plan.as_ref().and_then(|p| p.then.clone());
+                    match then {
+                        // A relay's first leg put the block down as planned: the arm is
+                        // right above it, and picks it up again at once. (The way the
+                        // fingers close squares it to them, and the release at its place
+                        // is checked by a look as every other.)
+                        Some(then)
+                            if !self.released_short && self.regrasp_path(&then).is_some() =>
+                        {
+                            self.plan = Some(*then);
+                            self.regrasp = true;
+                            self.go(
+                                State::MoveToPreGrasp,
+                                now,
+                                "clear of the relay spot: picking the block up again there",
+                            );
+                        }
+                        _ => self.go(State::CheckRelease, now, "clear of the block"),
+                    }
                 }
             }
             State::Done | State::Aborted | State::Faulted => {}
@@ -1207,6 +1243,7 @@ impl TaskRun {
                             pick,
                             place,
                             held_in_tool_mm: in_tool,
+                            then: None,
                         };
                         // Carried there by a way provably clear of the blocks seen, or else
                         // (when no pitch gives one) by the look pose.
@@ -1407,7 +1444,7 @@ impl TaskRun {
             // The second move is planned on the board as the first leaves it: the block at
             // the relay spot, no longer where it was.
             let mut after = percept.clone();
-            after.blocks.retain(|s| !is_same_block(s, &b));
+            take_off(&mut after, &b);
             after.blocks.push(relayed);
             let then = Move {
                 pick: relayed,
@@ -1415,7 +1452,10 @@ impl TaskRun {
             };
             self.plan_move_seeing(&then, Some(&after))
                 .ok()
-                .map(|_| plan)
+                .map(|then| Plan {
+                    then: Some(Box::new(then)),
+                    ..plan
+                })
         })
     }
 
@@ -1496,6 +1536,29 @@ impl TaskRun {
         );
     }
 
+    /// The way from right above a relay spot to above the block just put down there, for
+    /// picking it up again by `plan` at once: up first, clear of it, before the wrist turns
+    /// to come down on it again, then a way provably clear of the blocks known. None if
+    /// there is no such way (then the arm goes to look first, as after any release).
+    fn regrasp_path(&self, plan: &Plan) -> Option<Vec<Motion>> {
+        let from = self.last_goal;
+        let z = self.planner.kin.forward(&from).z_mm + REGRASP_LIFT_MM;
+        let mut up = self.lifted(&from, z)?;
+        up[Joint::Grip.index()] = from[Joint::Grip.index()];
+        let scale = self.cfg.speed.lift_scale;
+        let lift = joint_move(&from, &up, &self.max_speed, scale);
+        let here = self.planner.kin.forward(&up);
+        let rest = self.clear_path(
+            self.percept.as_ref(),
+            &up,
+            &plan.pick.above_rad,
+            (here.x_mm, here.y_mm),
+            Holding::Nothing,
+            &|_| false,
+        )?;
+        Some(std::iter::once(lift).chain(rest).collect())
+    }
+
     /// Until the next look, the block just released is taken to stand where it was put (so
     /// the way out keeps clear of it) and no longer where it was picked up.
     fn assume_placed(&mut self) {
@@ -1503,7 +1566,7 @@ impl TaskRun {
             return;
         };
         let b = plan.mv.pick;
-        p.blocks.retain(|s| !is_same_block(s, &b));
+        take_off(p, &b);
         let t = &plan.mv.place;
         p.blocks.push(SeenBlock {
             x_mm: t.x_mm,

@@ -394,8 +394,13 @@ impl Structure {
                 yaw_must_match: slot.yaw_must_match,
                 pitches_deg: slot.pitches_deg.clone(),
             },
-            purpose: format!("{:?} {how} slot {} (level {})", b.color, target + 1, slot.level)
-                .to_lowercase(),
+            purpose: format!(
+                "{:?} {how} slot {} (level {})",
+                b.color,
+                target + 1,
+                slot.level
+            )
+            .to_lowercase(),
         }
     }
 
