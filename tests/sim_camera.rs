@@ -222,3 +222,90 @@ fn the_board_looks_like_the_real_frames_board() {
         "board luma: ours {ours_median}, real {real_median}"
     );
 }
+
+/// FNV-1a over a frame's RGB bytes and raw depth values (little-endian).
+fn frame_hash(f: &Frame) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |b: u8| {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    };
+    f.rgb.iter().for_each(|&b| eat(b));
+    f.depth_raw
+        .iter()
+        .for_each(|d| d.to_le_bytes().into_iter().for_each(&mut eat));
+    h
+}
+
+/// The renderer's exact output, pinned. Task surveys over 20 seeds are chaotic: one pixel
+/// rendered differently shifts where the vision sees a block, and with it every run's
+/// results, so a speed-up of the camera must leave every frame byte-identical. When an
+/// output change is intended (new lighting, a new part in the scene...), run this test with
+/// `-- --nocapture`, check the frames still look right (`armlab sim render`), and paste the
+/// printed hashes here.
+#[test]
+fn frames_are_exactly_the_pinned_ones() {
+    let leaning = |task, seed| {
+        let mut w = world(task, seed);
+        for s in &mut w.servos {
+            s.torque_on = true;
+        }
+        w.servos[1].command(-0.6, 10.0);
+        w.servos[3].command(-1.0, 10.0);
+        w.settle(2.0);
+        w
+    };
+    let cases: [(&str, SimWorld, u64); 5] = [
+        (
+            "pyramid 3, arm over the board",
+            leaning(TaskId::Pyramid, 3),
+            1,
+        ),
+        (
+            "line-up 1, arm over the board",
+            leaning(TaskId::LineUp, 1),
+            7,
+        ),
+        ("pick-place 5, arm parked", world(TaskId::PickPlace, 5), 5),
+        (
+            "teach 1 (holes), arm over the board",
+            leaning(TaskId::Teach, 1),
+            2,
+        ),
+        ("empty board", SimWorld::new(&ArmConfig::builtin()), 1),
+    ];
+    let mut got = Vec::new();
+    for (name, w, seed) in &cases {
+        let mut k = SimKinect::new(&SimConfig::builtin(), *seed);
+        // Two frames (the second has other noise) and an over-exposed one.
+        let a = frame_hash(&k.capture(w));
+        let b = frame_hash(&k.capture(w));
+        k.set_exposure(1.6);
+        let c = frame_hash(&k.capture(w));
+        println!("(\"{name}\", [{a:#018x}, {b:#018x}, {c:#018x}]),");
+        got.push((*name, [a, b, c]));
+    }
+    let pinned: Vec<(&str, [u64; 3])> = vec![
+        (
+            "pyramid 3, arm over the board",
+            [0x972327da63f6aa43, 0x6c8ce12c862032a7, 0xca5ef7d6d6211507],
+        ),
+        (
+            "line-up 1, arm over the board",
+            [0xa6c4adf76896b654, 0x5c97943517606596, 0x20b38039fe37b8c6],
+        ),
+        (
+            "pick-place 5, arm parked",
+            [0x62ff25dbe894addb, 0xfba1d3aad294282d, 0xc3769fc5c7e18d8f],
+        ),
+        (
+            "teach 1 (holes), arm over the board",
+            [0xd8e883f1977937a7, 0x171946eb21b86733, 0x35b33132a9310f39],
+        ),
+        (
+            "empty board",
+            [0xcb293c5a13eb50cd, 0x2fc34b69c6de54e9, 0x333b163308f867c3],
+        ),
+    ];
+    assert_eq!(got, pinned);
+}

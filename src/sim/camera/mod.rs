@@ -10,6 +10,7 @@ pub mod calibration;
 pub mod pinhole;
 pub mod png;
 pub mod raster;
+pub mod raw_depth;
 pub mod shade;
 
 use super::block::BlockState;
@@ -18,11 +19,12 @@ use super::config::SimConfig;
 use super::holes::Hole;
 use super::physics::TABLE_BELOW_MM;
 use super::world::SimWorld;
-use crate::vision::{Frame, m_to_raw_depth};
+use crate::vision::Frame;
 use nalgebra::{Isometry3, Vector3};
 use pinhole::{HEIGHT, Pinhole, WIDTH};
 use raster::{Quad, Target, box_quads};
-use shade::{Noise, ShadowMap};
+use raw_depth::RawDepthTable;
+use shade::{Noise, Receiver, ShadowMap, round_to_u8};
 
 /// What a surface is, for the shading.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -237,28 +239,45 @@ impl SimKinect {
         let lamp = light * r.lamp_distance_mm;
         let d0_2 = lamp.norm_squared();
         let t = &self.colour_target;
-        for y in 0..h {
-            for x in 0..w {
-                let i = y * w + x;
-                let id = t.id[i] as usize;
+        let shading: Vec<FaceShading> = self
+            .faces
+            .iter()
+            .map(|f| FaceShading {
+                receiver: self.shadow.receiver(&f.normal.cast::<f64>()),
+                direct: (1.0 - ambient) * f.normal.dot(&l32).max(0.0),
+                may_have_holes: f.surface == Surface::Board && f.normal.z > 0.5,
+            })
+            .collect();
+        // What depends on the column alone, computed as it would be per pixel.
+        let ray_x: Vec<f64> = (0..w).map(|x| self.rgb.ray_x(x as f64)).collect();
+        let dx2: Vec<f32> = (0..w)
+            .map(|x| {
+                let dx = x as f32 - w as f32 / 2.0;
+                dx * dx
+            })
+            .collect();
+        let rows = rgb
+            .chunks_exact_mut(3 * w)
+            .zip(t.id.chunks_exact(w).zip(t.key.chunks_exact(w)));
+        for (y, (out, (ids, keys))) in rows.enumerate() {
+            let ray_y = self.rgb.ray_y(y as f64);
+            let dy = y as f32 - h as f32 / 2.0;
+            let dy2 = dy * dy;
+            for (x, pixel) in out.chunks_exact_mut(3).enumerate() {
+                let id = ids[x] as usize;
                 let mut colour = [0.0f32; 3];
                 if id != 0 {
-                    let f = &self.faces[id];
-                    let z = f64::from(1.0 / t.key[i]);
-                    let p = self.rgb.unproject(x as f64, y as f64, z);
-                    let mut albedo = f.albedo;
-                    let mut lit = self.shadow.lit(&p, &f.normal.cast::<f64>());
-                    if f.surface == Surface::Board
-                        && f.normal.z > 0.5
-                        && holes.iter().any(|hl| hl.contains(p.x, p.y))
-                    {
-                        albedo = HOLE_ALBEDO;
-                        lit = 0.0;
-                    }
-                    let ndl = f.normal.dot(&l32).max(0.0);
-                    let light = ambient + (1.0 - ambient) * ndl * lit;
-                    let (dx, dy) = (x as f32 - w as f32 / 2.0, y as f32 - h as f32 / 2.0);
-                    let vig = 1.0 - vignette * (dx * dx + dy * dy) / r_max2;
+                    let (f, fs) = (&self.faces[id], &shading[id]);
+                    let z = f64::from(1.0 / keys[x]);
+                    let p = self.rgb.unproject_ray(ray_x[x], ray_y, z);
+                    let (albedo, lit) =
+                        if fs.may_have_holes && holes.iter().any(|hl| hl.contains(p.x, p.y)) {
+                            (HOLE_ALBEDO, 0.0)
+                        } else {
+                            (f.albedo, self.shadow.lit_on(&p, &fs.receiver))
+                        };
+                    let light = ambient + fs.direct * lit;
+                    let vig = 1.0 - vignette * (dx2[x] + dy2) / r_max2;
                     // The lamp lights the room unevenly; measured on the board's plane so that
                     // the arm's top, nearer the lamp, is not blown out.
                     let on_plane = Vector3::new(p.x, p.y, 0.0);
@@ -266,8 +285,8 @@ impl SimKinect {
                     let k = light * falloff * exposure * vig * 255.0;
                     colour = albedo.map(|a| a * k);
                 }
-                for (c, v) in colour.iter().enumerate() {
-                    rgb[i * 3 + c] = (v + sigma * noise.gauss()).round().clamp(0.0, 255.0) as u8;
+                for (out, v) in pixel.iter_mut().zip(colour) {
+                    *out = round_to_u8(v + sigma * noise.gauss());
                 }
             }
         }
@@ -277,28 +296,39 @@ impl SimKinect {
         let sigma = self.cfg.depth_camera.noise_mm;
         let t = &self.depth_target;
         let w = WIDTH as usize;
-        for (i, d) in depth.iter_mut().enumerate() {
-            let id = t.id[i] as usize;
-            if id == 0 {
-                *d = 0;
-                continue;
-            }
-            let mut z = f64::from(1.0 / t.key[i]);
-            let f = &self.faces[id];
-            if f.surface == Surface::Board && f.normal.z > 0.5 && !holes.is_empty() {
-                let p = self.depth.unproject((i % w) as f64, (i / w) as f64, z);
-                if let Some(hl) = holes.iter().find(|hl| hl.contains(p.x, p.y)) {
-                    z += hl.depth_mm;
+        let raw = RawDepthTable::get();
+        let rows = depth
+            .chunks_exact_mut(w)
+            .zip(t.id.chunks_exact(w).zip(t.key.chunks_exact(w)));
+        for (y, (out, (ids, keys))) in rows.enumerate() {
+            for (x, d) in out.iter_mut().enumerate() {
+                let id = ids[x] as usize;
+                if id == 0 {
+                    *d = 0;
+                    continue;
                 }
+                let mut z = f64::from(1.0 / keys[x]);
+                let f = &self.faces[id];
+                if f.surface == Surface::Board && f.normal.z > 0.5 && !holes.is_empty() {
+                    let p = self.depth.unproject(x as f64, y as f64, z);
+                    if let Some(hl) = holes.iter().find(|hl| hl.contains(p.x, p.y)) {
+                        z += hl.depth_mm;
+                    }
+                }
+                z += sigma * f64::from(noise.gauss());
+                *d = if z < MIN_RANGE_MM { 0 } else { raw.of_mm(z) };
             }
-            z += sigma * f64::from(noise.gauss());
-            *d = if z < MIN_RANGE_MM {
-                0
-            } else {
-                m_to_raw_depth(z / 1000.0)
-            };
         }
     }
+}
+
+/// A face's shading terms that are the same at all its pixels.
+struct FaceShading {
+    receiver: Receiver,
+    /// The lamp's share of the light where the face is fully lit: (1 - ambient) n.l.
+    direct: f32,
+    /// The board's top, where the holes are.
+    may_have_holes: bool,
 }
 
 /// Draws every quad facing `cam` into `target`, keyed by 1/z.

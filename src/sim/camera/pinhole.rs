@@ -102,11 +102,23 @@ impl Pinhole {
 
     /// The world point seen at pixel (u, v) at depth z (mm).
     pub fn unproject(&self, u: f64, v: f64, z_mm: f64) -> Vector3<f64> {
-        let c = Vector3::new(
-            (u - self.cx) / self.fx * z_mm,
-            (v - self.cy) / self.fy * z_mm,
-            z_mm,
-        );
+        self.unproject_ray(self.ray_x(u), self.ray_y(v), z_mm)
+    }
+
+    /// Image column u as x/z of the rays through it (the first step of [`Self::unproject`],
+    /// for tabulating per column: same value, bit for bit).
+    pub fn ray_x(&self, u: f64) -> f64 {
+        (u - self.cx) / self.fx
+    }
+
+    /// Image row v as y/z of the rays through it (see [`Self::ray_x`]).
+    pub fn ray_y(&self, v: f64) -> f64 {
+        (v - self.cy) / self.fy
+    }
+
+    /// The world point at depth z (mm) on the ray with x/z `ray_x` and y/z `ray_y`.
+    pub fn unproject_ray(&self, ray_x: f64, ray_y: f64, z_mm: f64) -> Vector3<f64> {
+        let c = Vector3::new(ray_x * z_mm, ray_y * z_mm, z_mm);
         (self.pose * Point3::from(c)).coords
     }
 

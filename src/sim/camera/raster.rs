@@ -109,24 +109,32 @@ impl Target {
             (q[0] - p[0]) * (y - p[1]) - (q[1] - p[1]) * (x - p[0])
         };
         let (x0, x1) = (min_x as usize, max_x as usize);
+        let d0 = -(c[1] - b[1]) * inv;
+        let d1 = -(a[1] - c[1]) * inv;
+        let d2 = -(b[1] - a[1]) * inv;
         for y in (min_y as usize)..(max_y as usize) {
             let py = y as f32 + 0.5;
             let px = x0 as f32 + 0.5;
             let mut w0 = edge(b, c, px, py) * inv;
             let mut w1 = edge(c, a, px, py) * inv;
             let mut w2 = edge(a, b, px, py) * inv;
-            let d0 = -(c[1] - b[1]) * inv;
-            let d1 = -(a[1] - c[1]) * inv;
-            let d2 = -(b[1] - a[1]) * inv;
             let row = y * self.width;
-            for x in x0..x1 {
+            let keys = &mut self.key[row + x0..row + x1];
+            let ids = &mut self.id[row + x0..row + x1];
+            let mut entered = false;
+            for (key, pixel_id) in keys.iter_mut().zip(ids.iter_mut()) {
                 if w0 >= 0.0 && w1 >= 0.0 && w2 >= 0.0 {
+                    entered = true;
                     let k = w0 * a[2] + w1 * b[2] + w2 * c[2];
-                    let i = row + x;
-                    if k > self.key[i] {
-                        self.key[i] = k;
-                        self.id[i] = id;
+                    if k > *key {
+                        *key = k;
+                        *pixel_id = id;
                     }
+                } else if entered {
+                    // Adding a fixed step to a float never turns back (rounding is
+                    // monotonic), so each weight is >= 0 on one run of the row: so are all
+                    // three, and the triangle has no pixels left in the row.
+                    break;
                 }
                 w0 += d0;
                 w1 += d1;

@@ -14,6 +14,22 @@ const BIAS_MM: f32 = 3.0;
 /// surfaces tilted to the map).
 const NORMAL_OFFSET_MM: f64 = 2.5;
 
+/// Shadow-map texels per side of a tile of [`ShadowMap`]'s per-tile maxima.
+const TILE_TEXELS: usize = 8;
+
+/// The filter's taps, in units of the softness radius.
+const TAPS: [[f32; 2]; 9] = [
+    [0.0, 0.0],
+    [1.0, 0.0],
+    [-1.0, 0.0],
+    [0.0, 1.0],
+    [0.0, -1.0],
+    [0.7, 0.7],
+    [-0.7, 0.7],
+    [0.7, -0.7],
+    [-0.7, -0.7],
+];
+
 /// The depth of the scene's occluders as seen from the lamp.
 #[derive(Debug, Clone)]
 pub struct ShadowMap {
@@ -22,6 +38,26 @@ pub struct ShadowMap {
     e2: Vector3<f64>,
     target: Target,
     softness_texels: f64,
+    /// The taps' offsets, texels.
+    tap_offsets: [[f32; 2]; 9],
+    /// The smallest and largest tap offset, texels.
+    tap_range: [f32; 2],
+    /// Tiles per side of `tile_max`.
+    tiles: usize,
+    /// The largest key in each tile of `TILE_TEXELS` squared texels, row-major: a point
+    /// above every occluder of the tiles its taps fall in is lit without reading them...
+    tile_max: Vec<f32>,
+    /// ...and one below every texel of them (all occluders) is in shadow.
+    tile_min: Vec<f32>,
+}
+
+/// What [`ShadowMap::lit`] needs of a surface that does not change over it.
+#[derive(Debug, Clone, Copy)]
+pub struct Receiver {
+    /// Where the lookup goes from the point: out along the normal, mm.
+    offset: Vector3<f64>,
+    /// Depth bias, mm.
+    bias: f32,
 }
 
 impl ShadowMap {
@@ -31,12 +67,33 @@ impl ShadowMap {
         let e1 = l.cross(&Vector3::y()).normalize();
         let e2 = l.cross(&e1);
         let n = (2.0 * EXTENT_MM / TEXEL_MM) as usize;
+        let softness_texels = softness_mm / TEXEL_MM;
+        let r = softness_texels as f32;
+        let tap_offsets = TAPS.map(|[a, b]| [a * r, b * r]);
+        let [lo, hi] = tap_offsets
+            .iter()
+            .flatten()
+            .fold([f32::INFINITY, f32::NEG_INFINITY], |[lo, hi], &o| {
+                [lo.min(o), hi.max(o)]
+            });
+        // A softness that is not a number spans the whole map (never read past its edges).
+        let tap_range = if lo <= hi {
+            [lo, hi]
+        } else {
+            [f32::NEG_INFINITY, f32::INFINITY]
+        };
+        let tiles = n.div_ceil(TILE_TEXELS);
         ShadowMap {
             l,
             e1,
             e2,
             target: Target::new(n, n),
-            softness_texels: softness_mm / TEXEL_MM,
+            softness_texels,
+            tap_offsets,
+            tap_range,
+            tiles,
+            tile_max: vec![f32::NEG_INFINITY; tiles * tiles],
+            tile_min: vec![f32::INFINITY; tiles * tiles],
         }
     }
 
@@ -63,44 +120,100 @@ impl ShadowMap {
             let v = q.corners.map(|c| self.to_map(&c));
             self.target.fill_quad(v, 1);
         }
+        let (n, tiles) = (self.target.width, self.tiles);
+        self.tile_max.fill(f32::NEG_INFINITY);
+        self.tile_min.fill(f32::INFINITY);
+        for (y, row) in self.target.key.chunks_exact(n).enumerate() {
+            let first = y / TILE_TEXELS * tiles;
+            let maxima = self.tile_max[first..][..tiles].iter_mut();
+            let minima = self.tile_min[first..][..tiles].iter_mut();
+            for ((max, min), keys) in maxima.zip(minima).zip(row.chunks(TILE_TEXELS)) {
+                for &k in keys {
+                    *max = if k > *max { k } else { *max };
+                    *min = if k < *min { k } else { *min };
+                }
+            }
+        }
     }
 
     /// How much of the lamp a point on a surface with normal `n` sees, 0 (in shadow) to 1
     /// (lit), averaged over a small disc of the map so shadow edges are soft.
     pub fn lit(&self, p: &Vector3<f64>, n: &Vector3<f64>) -> f32 {
-        let [s, t, d] = self.to_map(&(p + n * NORMAL_OFFSET_MM));
+        self.lit_on(p, &self.receiver(n))
+    }
+
+    /// What [`Self::lit_on`] needs of a surface with normal `n` (worked out once a surface,
+    /// not once a pixel).
+    pub fn receiver(&self, n: &Vector3<f64>) -> Receiver {
         let r = self.softness_texels as f32;
         // Slope-scaled bias: a surface steep to the light changes its height along the light
         // fast across the filter's footprint, and must not shadow itself.
         let c = n.dot(&self.l).clamp(0.05, 1.0);
         let tan = ((1.0 - c * c).sqrt() / c).min(10.0) as f32;
-        let bias = BIAS_MM + (1.0 + r) * TEXEL_MM as f32 * tan;
+        Receiver {
+            offset: n * NORMAL_OFFSET_MM,
+            bias: BIAS_MM + (1.0 + r) * TEXEL_MM as f32 * tan,
+        }
+    }
+
+    /// [`Self::lit`] for a point `p` of the surface `rcv`.
+    pub fn lit_on(&self, p: &Vector3<f64>, rcv: &Receiver) -> f32 {
+        let [s, t, d] = self.to_map(&(p + rcv.offset));
+        let top = d + rcv.bias;
         let n = self.target.width as isize;
-        const TAPS: [[f32; 2]; 9] = [
-            [0.0, 0.0],
-            [1.0, 0.0],
-            [-1.0, 0.0],
-            [0.0, 1.0],
-            [0.0, -1.0],
-            [0.7, 0.7],
-            [-0.7, 0.7],
-            [0.7, -0.7],
-            [-0.7, -0.7],
-        ];
+        // Most points see no occluder near them: if the point is above the highest occluder
+        // of every tile its taps can fall in (the casts below are monotonic, so the extreme
+        // offsets give the extreme texels), every tap is lit.
+        let [lo, hi] = self.tap_range;
+        let texel = |c: f32, o: f32| ((c + o) as isize).clamp(0, n - 1) as usize / TILE_TEXELS;
+        let (x0, x1, y0, y1) = (texel(s, lo), texel(s, hi), texel(t, lo), texel(t, hi));
+        let (mut highest, mut lowest) = (f32::NEG_INFINITY, f32::INFINITY);
+        for ty in y0..=y1 {
+            for tx in x0..=x1 {
+                let tile = ty * self.tiles + tx;
+                let (max, min) = (self.tile_max[tile], self.tile_min[tile]);
+                highest = if max > highest { max } else { highest };
+                lowest = if min < lowest { min } else { lowest };
+            }
+        }
+        if highest <= top {
+            return 1.0;
+        }
+        // Likewise in the middle of a shadow, if no tap can be off the map (lit there).
+        let on_map = |c: f32| c + lo >= 0.0 && ((c + hi) as isize) < n;
+        if lowest > top && on_map(s) && on_map(t) {
+            return 0.0;
+        }
         let mut lit = 0.0;
-        for [a, b] in TAPS {
-            let x = (s + a * r) as isize;
-            let y = (t + b * r) as isize;
+        for [a, b] in self.tap_offsets {
+            let x = (s + a) as isize;
+            let y = (t + b) as isize;
             if x < 0 || y < 0 || x >= n || y >= n {
                 lit += 1.0;
                 continue;
             }
             let occ = self.target.key[(y * n + x) as usize];
-            if occ <= d + bias {
+            if occ <= top {
                 lit += 1.0;
             }
         }
         lit / TAPS.len() as f32
+    }
+}
+
+/// `v.round().clamp(0.0, 255.0) as u8`, bit for bit, without the call to `roundf` that the
+/// baseline x86-64 target makes for `round` (three a pixel add up).
+pub fn round_to_u8(v: f32) -> u8 {
+    if v.is_nan() || v < 0.5 {
+        // Rounds to 0 or below (or is not a number): 0 either way.
+        0
+    } else if v >= 254.5 {
+        255
+    } else {
+        let whole = v as u8;
+        // Exact: v and its whole part are within a factor of two (or the part is 0).
+        let fraction = v - f32::from(whole);
+        whole + u8::from(fraction >= 0.5)
     }
 }
 
@@ -170,6 +283,88 @@ mod tests {
         // The side facing the lamp too.
         let side = map.lit(&Vector3::new(119.0, 0.0, 19.0), &Vector3::x());
         assert!(side > 0.99, "lamp-side face: {side}");
+    }
+
+    /// `lit` as it was before its shortcuts: every tap read.
+    fn lit_tap_by_tap(map: &ShadowMap, p: &Vector3<f64>, n: &Vector3<f64>) -> f32 {
+        let [s, t, d] = map.to_map(&(p + n * NORMAL_OFFSET_MM));
+        let r = map.softness_texels as f32;
+        let c = n.dot(&map.l).clamp(0.05, 1.0);
+        let tan = ((1.0 - c * c).sqrt() / c).min(10.0) as f32;
+        let bias = BIAS_MM + (1.0 + r) * TEXEL_MM as f32 * tan;
+        let size = map.target.width as isize;
+        let mut lit = 0.0;
+        for [a, b] in TAPS {
+            let (x, y) = ((s + a * r) as isize, (t + b * r) as isize);
+            let off_map = x < 0 || y < 0 || x >= size || y >= size;
+            if off_map || map.target.key[(y * size + x) as usize] <= d + bias {
+                lit += 1.0;
+            }
+        }
+        lit / TAPS.len() as f32
+    }
+
+    #[test]
+    fn the_shortcuts_through_the_tiles_give_what_every_tap_gives() {
+        let mut map = ShadowMap::new(Vector3::new(0.3, -0.45, 1.0), 3.0);
+        let mut quads = Vec::new();
+        for (x, y, z) in [(100.0, 0.0, 19.0), (-200.0, 150.0, 19.0), (0.0, 0.0, 150.0)] {
+            let pose = nalgebra::Isometry3::translation(x, y, z);
+            box_quads(&pose, &Vector3::new(19.0, 19.0, 19.0), 1, &mut quads);
+        }
+        map.draw(&quads);
+        let normals = [
+            Vector3::z(),
+            Vector3::x(),
+            -Vector3::y(),
+            Vector3::new(0.6, 0.0, 0.8),
+        ];
+        let (mut lit, mut shadowed) = (0, 0);
+        for i in -300..300 {
+            for j in -300..300 {
+                for (k, n) in normals.iter().enumerate() {
+                    let p = Vector3::new(i as f64 * 2.03, j as f64 * 2.03, (k * 13) as f64);
+                    let got = map.lit(&p, n);
+                    assert_eq!(got, lit_tap_by_tap(&map, &p, n), "{p:?} {n:?}");
+                    lit += usize::from(got == 1.0);
+                    shadowed += usize::from(got == 0.0);
+                }
+            }
+        }
+        // Both shortcuts were taken, and not everywhere.
+        assert!(lit > 100_000 && shadowed > 1000 && lit + shadowed < 4 * 600 * 600);
+    }
+
+    #[test]
+    fn round_to_u8_is_round_clamp_and_cast() {
+        let reference = |v: f32| v.round().clamp(0.0, 255.0) as u8;
+        let check = |v: f32| assert_eq!(round_to_u8(v), reference(v), "{v:e}");
+        for v in [
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            -0.0,
+            0.0,
+            f32::MIN_POSITIVE,
+        ] {
+            check(v);
+        }
+        // Every float in [-2, 258] would take too long; every one near a half is what matters,
+        // with a regular sweep between.
+        for k in -4..=516 {
+            let half = k as f32 / 2.0;
+            let mut v = half;
+            let mut w = half;
+            for _ in 0..64 {
+                check(v);
+                check(w);
+                v = v.next_up();
+                w = w.next_down();
+            }
+        }
+        for i in 0..1_000_000 {
+            check(-2.0 + i as f32 * 260.0e-6);
+        }
     }
 
     #[test]
