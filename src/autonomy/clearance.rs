@@ -335,12 +335,66 @@ pub fn pose_is_clear(
     let above_board = pts
         .iter()
         .all(|p| p.at.z - p.radius_mm > BOARD_MARGIN_MM || p.at.xy().norm_squared() < 45.0 * 45.0);
-    above_board
-        && percept.blocks.iter().all(|b| {
-            let top = hazard_top_mm(b, lifted);
+    if !above_board {
+        return false;
+    }
+    let reach = Reach::of(&pts);
+    percept.blocks.iter().all(|b| {
+        let top = hazard_top_mm(b, lifted);
+        top <= 0.5 || reach.passes_over_or_wide_of(b, top) || {
             let foot = Footprint::of(b);
-            top <= 0.5 || pts.iter().all(|p| clear_of(p, &foot, top))
-        })
+            pts.iter().all(|p| clear_of(p, &foot, top))
+        }
+    })
+}
+
+/// Where the arm's points are, as a box (their lowest underside, and the square around
+/// their xy expanded by their largest radius): a block below the lowest underside, or wide
+/// of the square by more than its half diagonal, is clear of every point, and the test of
+/// each point against it can be skipped (this is the planner's innermost loop, and most
+/// blocks on a crowded board are far from the arm).
+struct Reach {
+    lowest_underside_mm: f64,
+    min_xy: (f64, f64),
+    max_xy: (f64, f64),
+}
+
+/// Kept off the exact bounds so that a shortcut's answer is always the points' own.
+const REACH_SLACK_MM: f64 = 1e-6;
+
+impl Reach {
+    fn of(pts: &[ArmPoint]) -> Reach {
+        let mut r = Reach {
+            lowest_underside_mm: f64::INFINITY,
+            min_xy: (f64::INFINITY, f64::INFINITY),
+            max_xy: (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        };
+        for p in pts {
+            r.lowest_underside_mm = r.lowest_underside_mm.min(p.at.z - p.radius_mm);
+            r.min_xy = (
+                r.min_xy.0.min(p.at.x - p.radius_mm),
+                r.min_xy.1.min(p.at.y - p.radius_mm),
+            );
+            r.max_xy = (
+                r.max_xy.0.max(p.at.x + p.radius_mm),
+                r.max_xy.1.max(p.at.y + p.radius_mm),
+            );
+        }
+        r
+    }
+
+    /// Whether every point is clear of block `b` standing up to `top_z_mm` by these bounds
+    /// alone (false: test the points).
+    fn passes_over_or_wide_of(&self, b: &SeenBlock, top_z_mm: f64) -> bool {
+        if self.lowest_underside_mm > top_z_mm + HAZARD_MARGIN_MM + REACH_SLACK_MM {
+            return true;
+        }
+        let half_diagonal = BLOCK_HALF_MM * std::f64::consts::SQRT_2 + REACH_SLACK_MM;
+        b.x_mm + half_diagonal < self.min_xy.0
+            || b.x_mm - half_diagonal > self.max_xy.0
+            || b.y_mm + half_diagonal < self.min_xy.1
+            || b.y_mm - half_diagonal > self.max_xy.1
+    }
 }
 
 /// Whether a motion keeps the arm clear (sampled every 2 % of its duration).
@@ -419,6 +473,49 @@ mod tests {
 
     fn block(color: BlockColor, x: f64, y: f64, level: u8, yaw_deg: f64) -> SeenBlock {
         SeenBlock::exact(color, x, y, level, yaw_deg.to_radians())
+    }
+
+    #[test]
+    fn the_reach_shortcut_never_passes_a_block_a_point_touches() {
+        // Over a sweep of arm poses and a grid of blocks at three levels and two yaws: where
+        // the bounds alone say clear, every point is clear by its own test; and the
+        // shortcut does skip most blocks away from the arm.
+        let kin = ArmConfig::builtin().kinematics();
+        let (mut skipped, mut tested) = (0, 0);
+        for shoulder in [-0.8, -0.3, 0.2] {
+            for elbow in [-1.2, -0.6, 0.0] {
+                for base in [-1.0, 0.0, 1.3] {
+                    let q = [base, shoulder, elbow, -0.9, 0.3, 0.0];
+                    let pts = arm_points(&kin, &q, 15.0, Holding::Nothing);
+                    let reach = Reach::of(&pts);
+                    for ix in -6..=6 {
+                        for iy in -6..=6 {
+                            for level in 1..=3 {
+                                for yaw in [0.0, 30.0] {
+                                    let (x, y) = (f64::from(ix) * 45.0, f64::from(iy) * 45.0);
+                                    let b = block(BlockColor::Red, x, y, level, yaw);
+                                    let top = b.top_z_mm;
+                                    if reach.passes_over_or_wide_of(&b, top) {
+                                        skipped += 1;
+                                        let foot = Footprint::of(&b);
+                                        assert!(
+                                            pts.iter().all(|p| clear_of(p, &foot, top)),
+                                            "{q:?} {b:?}"
+                                        );
+                                    } else {
+                                        tested += 1;
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            skipped > tested && tested > 0,
+            "{skipped} skipped, {tested} tested"
+        );
     }
 
     /// Pointing down at (150, 0), the tip `z_mm` high, the fingers closing along the world
