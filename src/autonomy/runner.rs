@@ -205,8 +205,9 @@ pub struct TaskRun {
     /// The release being retreated from stopped short (it touched something on the way
     /// down): where the block is, only a look can say.
     released_short: bool,
-    /// The next move to a pre-grasp starts right above a relay spot.
-    regrasp: bool,
+    /// The way back down to a block just put down at a relay spot, found when the arm rose
+    /// from it, for the move to its pre-grasp that picks it up again at once.
+    way_back_to_relay: Option<Vec<Motion>>,
     counts: RunCounts,
     log: Vec<Transition>,
     reason: Option<String>,
@@ -258,7 +259,7 @@ impl TaskRun {
             backing_off: false,
             stopped_short: false,
             released_short: false,
-            regrasp: false,
+            way_back_to_relay: None,
             counts: RunCounts::default(),
             log: Vec::new(),
             reason: None,
@@ -736,24 +737,19 @@ impl TaskRun {
                 if self.motions.is_empty() {
                     let plan = self.plan.clone().ok_or("no plan")?;
                     self.grip = Grip::Open;
-                    let ms = match std::mem::take(&mut self.regrasp) {
-                        true => self
-                            .regrasp_path(&plan)
-                            .ok_or("no clear way back to the relay")?,
-                        false => {
-                            let from = self.last_goal;
-                            let here = self.planner.kin.forward(&from);
-                            // The block to pick counts in full: the fingers must come in
-                            // above it.
-                            self.path(
-                                &from,
-                                &plan.pick.above_rad,
-                                (here.x_mm, here.y_mm),
-                                Holding::Nothing,
-                                &|_| false,
-                            )
-                        }
-                    };
+                    let ms = self.way_back_to_relay.take().unwrap_or_else(|| {
+                        let from = self.last_goal;
+                        let here = self.planner.kin.forward(&from);
+                        // The block to pick counts in full: the fingers must come in above
+                        // it.
+                        self.path(
+                            &from,
+                            &plan.pick.above_rad,
+                            (here.x_mm, here.y_mm),
+                            Holding::Nothing,
+                            &|_| false,
+                        )
+                    });
                     self.start_motions(now, ms);
                 }
                 if self.run_motion(now, t, out)? {
@@ -891,21 +887,23 @@ impl TaskRun {
                 }
                 if self.run_motion(now, t, out)? {
                     let then = self.plan.as_ref().and_then(|p| p.then.clone());
-                    match then {
+                    let way_back = then
+                        .as_deref()
+                        .filter(|_| !self.released_short)
+                        .and_then(|then| self.regrasp_path(then));
+                    match (then, way_back) {
                         // A relay's first leg put the block down as planned: the arm is
                         // right above it, and picks it up again at once. (The way the
                         // fingers close squares it to them, and the release at its place
                         // is checked by a look as every other.)
-                        Some(then)
-                            if !self.released_short && self.regrasp_path(&then).is_some() =>
-                        {
+                        (Some(then), Some(way_back)) => {
                             self.plan = Some(*then);
-                            self.regrasp = true;
                             self.go(
                                 State::MoveToPreGrasp,
                                 now,
                                 "clear of the relay spot: picking the block up again there",
                             );
+                            self.way_back_to_relay = Some(way_back);
                         }
                         _ => self.go(State::CheckRelease, now, "clear of the block"),
                     }
