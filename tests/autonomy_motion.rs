@@ -342,3 +342,48 @@ fn a_relayed_block_is_picked_up_again_straight_from_above_its_spot() {
         .count();
     assert!(checked >= 8, "{checked} releases checked");
 }
+
+#[test]
+fn a_block_put_down_where_the_upright_arm_hides_it_is_looked_for_leaning_aside() {
+    // Task 3, seed 20: the line runs 86-90 mm from the base axis. Here the camera does not
+    // see blocks within 110 mm of it while the arm stands upright at the look pose (it
+    // stands over them); leaning aside, it does. A block put down there is looked for
+    // leaning aside before it is judged lost and placed again.
+    let setup = setup();
+    let run = HeadlessRun {
+        task: TaskId::LineUp,
+        seed: 20,
+        faults: SimFaults::default(),
+        extra_camera_noise: 0.0,
+        blackout: false,
+        max_sim_s: 200.0,
+    };
+    let mut shaded = |rig: &mut Rig| {
+        let upright = rig
+            .world
+            .lock()
+            .unwrap()
+            .true_joint_rad()
+            .iter()
+            .take(4)
+            .all(|q| q.abs() < 0.1);
+        let mut p = oracle(rig)?;
+        p.blocks
+            .retain(|b| !upright || b.x_mm.hypot(b.y_mm) > 110.0);
+        Ok(p)
+    };
+    let o = run_headless_with_eyes(&setup, &run, &mut shaded, |_| ()).unwrap();
+    println!("{}", o.report);
+    assert!(o.report.success, "{}", o.report);
+    let leaning = o
+        .log
+        .iter()
+        .filter(|t| {
+            t.from == armlab::autonomy::State::CheckRelease
+                && t.reason.contains("not seen at its place: looking again")
+        })
+        .count();
+    assert!(leaning > 0, "{:#?}", o.log);
+    // Each found so: nothing was put down again for want of a sight of it.
+    assert_eq!(o.counts.place_retries, 0, "{:#?}", o.log);
+}

@@ -143,6 +143,15 @@ const PLANS_PER_STEP: u32 = 400;
 /// [`TaskRun::plan_with_alternatives`]).
 const MAX_RELAYED_CANDIDATES: usize = 3;
 
+/// Whether a block of the colour `plan` put down is seen anywhere near its place (off it
+/// perhaps, but in sight).
+fn seen_near_place(p: &Percept, plan: &Plan) -> bool {
+    let t = &plan.mv.place;
+    p.blocks
+        .iter()
+        .any(|b| b.color == plan.mv.pick.color && b.distance_xy(t.x_mm, t.y_mm) < BLOCK_MM)
+}
+
 /// What the planner calls block `b`, and its place, in its errors (the way clearing tells
 /// from them which of the two was blocked).
 fn block_name(b: &SeenBlock) -> String {
@@ -650,14 +659,44 @@ impl TaskRun {
                 if let Some(p) = percept {
                     self.look_asked_s = None;
                     self.counts.looks += 1;
-                    // The release is judged by this look alone; the plans after it go by
-                    // what is known of the board.
-                    let checking = self.state == State::CheckRelease;
-                    let verdict = checking.then(|| self.check_release(&p));
-                    let p = match (self.earlier_look.take(), &self.percept) {
-                        (Some(before), _) => merge_looks(p, &before),
-                        (None, Some(before)) => remember_hidden(p, before),
-                        (None, None) => p,
+                    let earlier = self.earlier_look.take();
+                    let (p, verdict) = if self.state == State::CheckRelease {
+                        // The release is judged by what the looks since it saw (a second,
+                        // leaning aside, with the first), not by what was known before.
+                        let fresh = match earlier {
+                            Some(first) => merge_looks(p, &first),
+                            None => p,
+                        };
+                        let verdict = self.check_release(&fresh);
+                        // Not seen at or near its place at all: the arm at the look pose may
+                        // hide it (beside the base). Look again leaning aside before placing
+                        // it again.
+                        if verdict.is_err()
+                            && self.extra_looks < LEANING_LOOKS_DEG.len()
+                            && let Some(plan) = &self.plan
+                            && !seen_near_place(&fresh, plan)
+                        {
+                            let why = format!(
+                                "the {:?} block is not seen at its place",
+                                plan.mv.pick.color
+                            )
+                            .to_lowercase();
+                            self.look_leaning(now, fresh, State::CheckRelease, &why);
+                            return Ok(());
+                        }
+                        let known = match &self.percept {
+                            Some(before) => remember_hidden(fresh, before),
+                            None => fresh,
+                        };
+                        (known, Some(verdict))
+                    } else {
+                        // The plans go by what is known of the board.
+                        let known = match (earlier, &self.percept) {
+                            (Some(before), _) => merge_looks(p, &before),
+                            (None, Some(before)) => remember_hidden(p, before),
+                            (None, None) => p,
+                        };
+                        (known, None)
                     };
                     self.percept = Some(p);
                     let reason = match verdict {
@@ -691,7 +730,9 @@ impl TaskRun {
                     Ok(Some(_))
                         if unseen.is_some() && self.extra_looks < LEANING_LOOKS_DEG.len() =>
                     {
-                        self.look_leaning(now, percept, unseen.unwrap_or(BlockColor::Black));
+                        let c = unseen.unwrap_or(BlockColor::Black);
+                        let why = format!("the {c:?} block is not seen").to_lowercase();
+                        self.look_leaning(now, percept, State::Detect, &why);
                     }
                     Ok(None) => {
                         self.plan = None;
@@ -726,7 +767,8 @@ impl TaskRun {
                         }
                     },
                     Err(TaskError::Missing(c)) if self.extra_looks < LEANING_LOOKS_DEG.len() => {
-                        self.look_leaning(now, percept, c);
+                        let why = format!("the {c:?} block is not seen").to_lowercase();
+                        self.look_leaning(now, percept, State::Detect, &why);
                     }
                     Err(e) => {
                         self.go(State::Aborted, now, e.to_string());
@@ -1519,18 +1561,18 @@ impl TaskRun {
     }
 
     /// Looks again with the arm leaning away, one side then the other (the arm standing up
-    /// may hide the `missing` block), keeping what the looks before saw.
-    fn look_leaning(&mut self, now: f64, percept: Percept, missing: BlockColor) {
+    /// may hide a block: `why` says which), keeping what the looks before saw, and goes on
+    /// in state `then`.
+    fn look_leaning(&mut self, now: f64, percept: Percept, then: State, why: &str) {
         let lean = LEANING_LOOKS_DEG[self.extra_looks];
         self.extra_looks += 1;
         self.look_now_rad = self.look_rad;
         self.look_now_rad[Joint::Shoulder.index()] = lean.to_radians();
         self.earlier_look = Some(percept);
         self.go(
-            State::Detect,
+            then,
             now,
-            format!("the {missing:?} block is not seen: looking again with the arm leaning aside")
-                .to_lowercase(),
+            format!("{why}: looking again with the arm leaning aside"),
         );
     }
 

@@ -40,6 +40,12 @@ pub struct Slot {
     pub supports: Vec<usize>,
 }
 
+/// Below this detector confidence a block's seen centre may be off by a few millimetres
+/// (a face of a row of touching blocks, split by colour).
+const UNSURE_CONFIDENCE: f64 = 0.5;
+/// How far from where it stood a block seen that unsurely still counts as not moved, mm.
+const UNSURE_DRIFT_MM: f64 = 12.0;
+
 /// State of a slot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Filled {
@@ -213,9 +219,7 @@ impl Structure {
     }
 
     fn fits(&self, i: usize, b: &SeenBlock) -> bool {
-        let (x, y) = self.filled[i]
-            .and_then(|f| f.target)
-            .unwrap_or_else(|| self.target_xy(i));
+        let (x, y) = self.target_xy(i);
         b.level == self.slots[i].level
             && b.distance_xy(x, y) <= self.tol_mm
             && self.slots[i].color.is_none_or(|c| c == b.color)
@@ -260,11 +264,24 @@ impl Structure {
                         .and_then(|f| f.target)
                         .unwrap_or_else(|| self.target_xy(i))
                 });
-                self.filled[i] = self.fits(i, b).then_some(Filled {
-                    x_mm: b.x_mm,
-                    y_mm: b.y_mm,
-                    color: b.color,
-                    target,
+                let fits = self.fits(i, b);
+                // In a row of touching blocks the colours split one top face, and a block is
+                // seen with a low confidence a few millimetres off where it stands: seen that
+                // near where it stood before, it is the same block, not moved (else a block
+                // rightly put down is taken out again, and the levels on it with it).
+                let unmoved = before.get(i).copied().flatten().filter(|f| {
+                    !fits
+                        && f.color == b.color
+                        && b.confidence < UNSURE_CONFIDENCE
+                        && b.distance_xy(f.x_mm, f.y_mm) < UNSURE_DRIFT_MM
+                });
+                self.filled[i] = unmoved.or_else(|| {
+                    fits.then_some(Filled {
+                        x_mm: b.x_mm,
+                        y_mm: b.y_mm,
+                        color: b.color,
+                        target,
+                    })
                 });
             } else if seen.is_empty() && (self.keep_unseen || x.hypot(y) < BESIDE_BASE_MM) {
                 // Nothing at all where a block stood: beside the base the arm standing at the
@@ -552,6 +569,35 @@ mod tests {
 
     fn seen(color: BlockColor, x: f64, y: f64, level: u8) -> SeenBlock {
         SeenBlock::exact(color, x, y, level, 0.1)
+    }
+
+    #[test]
+    fn a_block_seen_unsurely_a_little_off_its_slot_still_fills_it_but_a_sure_sighting_does_not() {
+        let order = [BlockColor::Red, BlockColor::Green, BlockColor::Blue];
+        let look = |red: SeenBlock| Percept {
+            time_s: 0.0,
+            blocks: vec![
+                red,
+                seen(BlockColor::Green, 115.0, 123.0, 1),
+                seen(BlockColor::Blue, 202.0, 138.0, 1),
+            ],
+        };
+        for (confidence, still_filled) in [(0.15, true), (0.95, false)] {
+            let mut s = Structure::new(stack_slots(-110.0, -10.0, &order), 6.0);
+            s.observe(&look(seen(BlockColor::Red, -110.6, -10.3, 1)));
+            assert_eq!(s.progress(), (1, 3));
+            // The next look sees it 8 mm off (past the 6 mm tolerance).
+            let mut drifted = seen(BlockColor::Red, -102.6, -10.3, 1);
+            drifted.confidence = confidence;
+            s.observe(&look(drifted));
+            let filled = s.progress().0 == 1;
+            assert_eq!(filled, still_filled, "confidence {confidence}");
+            // Seen unsurely but far off, it has moved.
+            let mut far = seen(BlockColor::Red, -90.0, -10.3, 1);
+            far.confidence = 0.15;
+            s.observe(&look(far));
+            assert_eq!(s.progress().0, 0, "confidence {confidence}, 20 mm off");
+        }
     }
 
     #[test]
