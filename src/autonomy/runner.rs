@@ -534,16 +534,30 @@ impl TaskRun {
         let scale = self.cfg.speed.transit_scale;
         self.clear_path(self.percept.as_ref(), from, to, from_xy, holding, ignore)
             .unwrap_or_else(|| {
-                // Nothing provably clear: the look pose, straight up, is the safest way
-                // round.
-                let mut look = self.look_rad;
-                look[Joint::Grip.index()] = from[Joint::Grip.index()];
-                look[Joint::Roll.index()] = to[Joint::Roll.index()];
+                // Nothing provably clear: up to the look pose within the arm's plane, the
+                // turn there, and down within the destination's plane, is the safest way
+                // round (a swing that turns the base while it rises and falls sweeps what
+                // it holds across whatever stands between).
+                let (up_here, up_there) = self.upright_above(from, to);
                 vec![
-                    joint_move(from, &look, &self.max_speed, scale),
-                    joint_move(&look, to, &self.max_speed, scale),
+                    joint_move(from, &up_here, &self.max_speed, scale),
+                    joint_move(&up_here, &up_there, &self.max_speed, scale),
+                    joint_move(&up_there, to, &self.max_speed, scale),
                 ]
             })
+    }
+
+    /// The look pose (the arm straight up) turned to `from`'s base angle and to `to`'s: the
+    /// arm rises to the first within its own plane and comes down from the second within
+    /// the destination's, and turning between them sweeps nothing.
+    fn upright_above(&self, from: &JointVector, to: &JointVector) -> (JointVector, JointVector) {
+        let mut up_here = self.look_rad;
+        up_here[Joint::Grip.index()] = from[Joint::Grip.index()];
+        up_here[Joint::Roll.index()] = to[Joint::Roll.index()];
+        let mut up_there = up_here;
+        up_here[Joint::Base.index()] = from[Joint::Base.index()];
+        up_there[Joint::Base.index()] = to[Joint::Base.index()];
+        (up_here, up_there)
     }
 
     /// A way from `from` to `to` that keeps the arm off the blocks `seen` (anywhere, when
@@ -585,17 +599,22 @@ impl TaskRun {
         routes.extend(high_to.iter().map(|h| vec![*h]));
         routes.extend(high_from.iter().map(|h| vec![*h]));
         routes.push(vec![look]);
+        // Up within the arm's plane, the turn upright, and down within the destination's.
+        let (up_here, up_there) = self.upright_above(from, to);
+        routes.push(vec![up_here, up_there]);
         routes.extend(drops.iter().map(|d| vec![*d]));
         for (l, d) in lifts.iter().zip(&drops) {
             routes.push(vec![*l, *d]);
         }
         for d in &drops {
             routes.push(vec![look, *d]);
+            routes.push(vec![up_here, up_there, *d]);
             routes.extend(high_from.iter().map(|h| vec![*h, *d]));
         }
         if let (Some(a), Some(b)) = (high_from, high_to) {
             routes.push(vec![a, b]);
         }
+
         let finger = self.planner.finger_past_tip_mm;
         safe_path(
             kin,
@@ -1649,6 +1668,56 @@ impl TaskRun {
             None => {
                 Err(format!("{color:?} not seen after the release: looking for it").to_lowercase())
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::autonomy::tasks::logic_for;
+    use crate::sim::TaskId;
+
+    #[test]
+    fn with_no_way_provably_clear_the_arm_rises_in_its_plane_turns_upright_and_comes_down() {
+        let arm = ArmConfig::builtin();
+        let logic = logic_for(TaskId::PickPlace).unwrap();
+        let mut run = TaskRun::new(logic, &arm, AutonomyConfig::builtin(), 15.0);
+        let down_at = |x_mm: f64, y_mm: f64, z_mm: f64| {
+            let t = Target { x_mm, y_mm, z_mm };
+            let hint = [0.0; JOINT_COUNT];
+            // The steepest pitch that reaches.
+            let s = (0..=90).rev().find_map(|p| {
+                let pitch = f64::from(p).to_radians();
+                run.planner.kin.inverse(t, pitch, Elbow::Up, &hint).ok()
+            });
+            s.unwrap().with_rest(&hint)
+        };
+        let from = down_at(0.0, 180.0, 80.0);
+        let to = down_at(180.0, 0.0, 19.0);
+        // A block stands where `to` puts the open fingers: no way there is clear, and the
+        // arm must not swing across the board to it.
+        run.percept = Some(Percept {
+            time_s: 0.0,
+            blocks: vec![SeenBlock::exact(BlockColor::Red, 180.0, 0.0, 1, 0.0)],
+        });
+        let legs = run.path(&from, &to, (0.0, 180.0), Holding::Nothing, &|_| false);
+        let kin = &run.planner.kin;
+        let ends: Vec<JointVector> = legs.iter().map(|m| m.end_rad(kin).unwrap()).collect();
+        assert_eq!(ends.len(), 3, "{legs:?}");
+        let (b, arm_joints) = (
+            Joint::Base.index(),
+            [Joint::Shoulder, Joint::Elbow, Joint::Wrist].map(Joint::index),
+        );
+        // Up within its own plane (the base stays), straight up.
+        assert!((ends[0][b] - from[b]).abs() < 1e-9);
+        for j in arm_joints {
+            assert!(ends[0][j].abs() < 1e-9 && ends[1][j].abs() < 1e-9);
+        }
+        // The turn, upright; then down to the destination.
+        assert!((ends[1][b] - to[b]).abs() < 1e-9);
+        for j in arm_joints {
+            assert!((ends[2][j] - to[j]).abs() < 1e-9);
         }
     }
 }
