@@ -591,16 +591,16 @@ impl TaskRun {
             .collect();
         let high_to = self.high_above(dest.x_mm, dest.y_mm, to);
         let high_from = self.high_above(from_xy.0, from_xy.1, from);
-        let mut look = self.look_rad;
-        look[Joint::Grip.index()] = from[Joint::Grip.index()];
-        look[Joint::Roll.index()] = to[Joint::Roll.index()];
+        // The look pose as it is, and turned to either end.
+        let (up_here, up_there) = self.upright_above(from, to);
+        let mut look = up_here;
+        look[Joint::Base.index()] = self.look_rad[Joint::Base.index()];
         let mut routes: Vec<Vec<JointVector>> = Vec::new();
         routes.extend(lifts.iter().map(|l| vec![*l]));
         routes.extend(high_to.iter().map(|h| vec![*h]));
         routes.extend(high_from.iter().map(|h| vec![*h]));
         routes.push(vec![look]);
         // Up within the arm's plane, the turn upright, and down within the destination's.
-        let (up_here, up_there) = self.upright_above(from, to);
         routes.push(vec![up_here, up_there]);
         routes.extend(drops.iter().map(|d| vec![*d]));
         for (l, d) in lifts.iter().zip(&drops) {
