@@ -143,6 +143,22 @@ const PLANS_PER_STEP: u32 = 400;
 /// [`TaskRun::plan_with_alternatives`]).
 const MAX_RELAYED_CANDIDATES: usize = 3;
 
+/// A block near a place whose top is seen no more than this above the place's support
+/// height is one the block stands on (or lower), mm: the depth camera's error on a top.
+const SUPPORT_TOP_SLACK_MM: f64 = 4.0;
+
+/// The pitches tried at a place, deg: its own preferred ones, then the rest of the pitch
+/// search.
+fn place_pitch_order(preferred_deg: &[i32]) -> Vec<i32> {
+    let mut order: Vec<i32> = preferred_deg.to_vec();
+    for q in crate::kinematics::ik::pitch_search_order() {
+        if !order.contains(&q) {
+            order.push(q);
+        }
+    }
+    order
+}
+
 /// Whether a block of the colour `plan` put down is seen anywhere near its place (off it
 /// perhaps, but in sight).
 fn seen_near_place(p: &Percept, plan: &Plan) -> bool {
@@ -1163,15 +1179,18 @@ impl TaskRun {
         );
         let block_name = block_name(&b);
         let place_name = place_name(&b);
+        // What the block is put down on counts only below its bottom: the stack at the
+        // place, and a wall's two supports half a block to either side, which a look a few
+        // millimetres off would otherwise put right under the held block's corners.
+        let under_place = |s: &SeenBlock| {
+            let d = s.distance_xy(p.x_mm, p.y_mm);
+            d < BLOCK_MM * 0.6
+                || (d < BLOCK_MM && s.top_z_mm <= p.support_z_mm + SUPPORT_TOP_SLACK_MM)
+        };
         // A cube held at one pitch lands upright only at that pitch or a quarter turn from it:
         // for each place pitch (preferred first, then the pitch search), a pick at a matching
         // pitch.
-        let mut order: Vec<i32> = p.pitches_deg.clone();
-        for q in crate::kinematics::ik::pitch_search_order() {
-            if !order.contains(&q) {
-                order.push(q);
-            }
-        }
+        let order = place_pitch_order(&p.pitches_deg);
         let mut closest: Option<PlanError> = None;
         let mut unclear_way: Option<Plan> = None;
         // Near the base the arm cannot bring the tip down to a block's centre: it takes the
@@ -1246,11 +1265,7 @@ impl TaskRun {
                         &heights,
                         &|_| place_min,
                         &roll_of,
-                        &|q| {
-                            Self::clear_holding_in(planner, seen, q, &b, in_tool, &|s| {
-                                s.distance_xy(p.x_mm, p.y_mm) < BLOCK_MM * 0.6
-                            })
-                        },
+                        &|q| Self::clear_holding_in(planner, seen, q, &b, in_tool, &under_place),
                         &pick.above_rad,
                     )
                 };
@@ -1449,6 +1464,35 @@ impl TaskRun {
             }
             r += 15.0;
         }
+        // The second move picks the block up at a pitch its place is reached at (or a
+        // quarter turn from one): spots where no such pitch reaches down to a block on the
+        // board are skipped before any costly plan (near the base a tilted pick is past the
+        // elbow's limit, and a high place takes a tilted pick).
+        let place_pitches = self.reachable_pitches(
+            Vector3::new(
+                mv.place.x_mm,
+                mv.place.y_mm,
+                Planner::centre_on(mv.place.support_z_mm, self.cfg.approach.release_gap_mm),
+            ),
+            &place_pitch_order(&mv.place.pitches_deg),
+        );
+        let pick_pitches: Vec<i32> = place_pitches
+            .iter()
+            .flat_map(|&q| [q, q - 90, q + 90])
+            .filter(|q| (0..=90).contains(q))
+            .collect();
+        // The first move puts it down level or pointing straight down (see below).
+        let relay_pitches = [0, 90];
+        let release_gap = self.cfg.approach.release_gap_mm;
+        candidates.retain(|&(_, x, y)| {
+            let put_down = Vector3::new(x, y, Planner::centre_on(0.0, release_gap));
+            let picked_again = pick_pitches.is_empty()
+                || [0.0, 6.0, 12.0].iter().any(|above| {
+                    let tip = Vector3::new(x, y, BLOCK_MM / 2.0 + above);
+                    !self.reachable_pitches(tip, &pick_pitches).is_empty()
+                });
+            picked_again && !self.reachable_pitches(put_down, &relay_pitches).is_empty()
+        });
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
         let azimuth = |x: f64, y: f64| y.atan2(x);
         let pick_fails = std::cell::Cell::new(false);
@@ -1472,7 +1516,7 @@ impl TaskRun {
                     yaw_rad: relay_yaw,
                     // Wanted, not needed: the second move checks the yaw it really gets.
                     yaw_must_match: false,
-                    pitches_deg: vec![0, 90],
+                    pitches_deg: relay_pitches.to_vec(),
                 },
                 purpose: format!(
                     "{:?} to a relay spot first (it cannot reach its place as held)",
@@ -1516,6 +1560,25 @@ impl TaskRun {
                     ..plan
                 })
         })
+    }
+
+    /// The pitches of `pitches_deg` at which the arm brings its tip to `tip_mm` within its
+    /// joint limits (elbow up; clearance aside).
+    fn reachable_pitches(&self, tip_mm: Vector3<f64>, pitches_deg: &[i32]) -> Vec<i32> {
+        let t = Target {
+            x_mm: tip_mm.x,
+            y_mm: tip_mm.y,
+            z_mm: tip_mm.z,
+        };
+        let rest = self.last_goal;
+        pitches_deg
+            .iter()
+            .copied()
+            .filter(|&q| {
+                let pitch = f64::from(q).to_radians();
+                self.planner.kin.inverse(t, pitch, Elbow::Up, &rest).is_ok()
+            })
+            .collect()
     }
 
     /// When every way to a block or its place runs the arm into other blocks: a move that
@@ -1677,6 +1740,95 @@ mod tests {
     use super::*;
     use crate::autonomy::tasks::logic_for;
     use crate::sim::TaskId;
+
+    fn pyramid_run() -> TaskRun {
+        let logic = logic_for(TaskId::Pyramid).unwrap();
+        TaskRun::new(
+            logic,
+            &ArmConfig::builtin(),
+            AutonomyConfig::builtin(),
+            15.0,
+        )
+    }
+
+    /// A place of a radial wall along +x, `along_mm` out, on level `level`.
+    fn wall_place(along_mm: f64, level: u8) -> super::super::tasks::PlaceTarget {
+        super::super::tasks::PlaceTarget {
+            x_mm: along_mm,
+            y_mm: 0.0,
+            support_z_mm: BLOCK_MM * f64::from(level - 1),
+            yaw_rad: Some(0.0),
+            yaw_must_match: true,
+            pitches_deg: (20..=70).rev().step_by(5).collect(),
+        }
+    }
+
+    #[test]
+    fn a_wall_block_goes_down_on_supports_seen_a_few_millimetres_off_their_place() {
+        // Level 6 of a wall 185 mm out: its supports stand 20 mm to either side; each is
+        // seen 3 mm farther off and 8 mm across (a look at touching blocks is that far off).
+        let mut run = pyramid_run();
+        let pick = SeenBlock::exact(BlockColor::Red, 0.0, 260.0, 1, 0.0);
+        let supports = [(162.0, -8.0), (208.0, 8.0)]
+            .map(|(x, y)| SeenBlock::exact(BlockColor::Blue, x, y, 5, 0.0));
+        let mut blocks = vec![pick];
+        blocks.extend(supports);
+        run.percept = Some(Percept {
+            time_s: 0.0,
+            blocks,
+        });
+        let mv = Move {
+            pick,
+            place: wall_place(185.0, 6),
+            purpose: "red to the top".into(),
+        };
+        let plan = run.plan_move(&mv).unwrap();
+        let tip = run.planner.kin.forward(&plan.place.at_rad);
+        assert!(
+            (tip.z_mm - 5.0 * BLOCK_MM - BLOCK_MM / 2.0).abs() < 5.0,
+            "{tip:?}"
+        );
+        // A block standing as high as the place is still in the way.
+        let mut blocks = vec![pick];
+        blocks.push(SeenBlock::exact(BlockColor::Blue, 185.0, -34.0, 6, 0.0));
+        blocks.extend(supports);
+        run.percept = Some(Percept {
+            time_s: 0.0,
+            blocks,
+        });
+        assert!(run.plan_move(&mv).is_err());
+    }
+
+    #[test]
+    fn a_block_beside_the_base_for_a_high_place_is_relayed_where_a_tilted_pick_reaches() {
+        // Beside the base the block can only be picked up pointing straight down, so it can
+        // only land pointing down or level; a fifth level 160 mm out takes a tilt.
+        let mut run = pyramid_run();
+        let pick = SeenBlock::exact(BlockColor::Red, 64.0, 45.0, 1, 0.0);
+        let mut blocks = vec![pick];
+        blocks.extend([140.0, 180.0].map(|x| SeenBlock::exact(BlockColor::Blue, x, 0.0, 4, 0.0)));
+        let percept = Percept {
+            time_s: 0.0,
+            blocks,
+        };
+        run.percept = Some(percept.clone());
+        let mv = Move {
+            pick,
+            place: wall_place(160.0, 5),
+            purpose: "red to level 5".into(),
+        };
+        assert!(run.plan_move(&mv).is_err(), "straight there");
+        let plan = run.plan_with_alternatives(&mv, &percept).unwrap();
+        let then = plan.then.as_ref().expect("a relay");
+        let kin = &run.planner.kin;
+        let spot = kin.forward(&plan.place.at_rad);
+        let picked_again = kin.forward(&then.pick.at_rad);
+        assert!((spot.x_mm - picked_again.x_mm).hypot(spot.y_mm - picked_again.y_mm) < 10.0);
+        assert!(
+            picked_again.pitch_rad.to_degrees() < 50.0,
+            "{picked_again:?}"
+        );
+    }
 
     #[test]
     fn with_no_way_provably_clear_the_arm_rises_in_its_plane_turns_upright_and_comes_down() {

@@ -258,7 +258,13 @@ impl Structure {
                 .filter(|b| b.distance_xy(x, y) < BLOCK_MM * 0.75)
                 .collect();
             let level = self.slots[i].level;
-            if let Some(b) = seen.iter().find(|b| b.level == level) {
+            // The nearest at the slot's level: a half-covered block below may be reported
+            // at this level too, split from the face of the block on it.
+            let nearest = seen
+                .iter()
+                .filter(|b| b.level == level)
+                .min_by(|a, b| a.distance_xy(x, y).total_cmp(&b.distance_xy(x, y)));
+            if let Some(b) = nearest {
                 let target = self.spread_along_line.then(|| {
                     self.filled[i]
                         .and_then(|f| f.target)
@@ -598,6 +604,35 @@ mod tests {
             s.observe(&look(far));
             assert_eq!(s.progress().0, 0, "confidence {confidence}, 20 mm off");
         }
+    }
+
+    #[test]
+    fn a_slot_judges_the_block_nearest_it_not_a_second_sighting_beside_it() {
+        let order = [BlockColor::Red, BlockColor::Green, BlockColor::Blue];
+        let mut s = Structure::new(stack_slots(-110.0, -10.0, &order), 6.0);
+        let red = seen(BlockColor::Red, -110.6, -10.3, 1);
+        let green = seen(BlockColor::Green, -110.4, -10.1, 2);
+        let blue = seen(BlockColor::Blue, 202.0, 138.0, 1);
+        s.observe(&Percept {
+            time_s: 0.0,
+            blocks: vec![red, seen(BlockColor::Green, 115.0, 123.0, 1), blue],
+        });
+        s.observe(&Percept {
+            time_s: 0.0,
+            blocks: vec![red, green, blue],
+        });
+        assert_eq!(s.progress(), (2, 3));
+        // The detector also reports the green face 25 mm aside (a face split off the block
+        // under it), and lists it first.
+        let mut ghost = seen(BlockColor::Green, -85.0, -10.1, 2);
+        ghost.confidence = 0.3;
+        let p = Percept {
+            time_s: 0.0,
+            blocks: vec![ghost, red, green, blue],
+        };
+        let mv = s.next_move(&p).unwrap().unwrap();
+        assert_eq!(s.progress(), (2, 3));
+        assert_eq!(mv.pick.color, BlockColor::Blue, "{mv:?}");
     }
 
     #[test]
