@@ -1481,17 +1481,23 @@ impl TaskRun {
             .flat_map(|&q| [q, q - 90, q + 90])
             .filter(|q| (0..=90).contains(q))
             .collect();
-        // The first move puts it down level or pointing straight down (see below).
+        // The first move puts it down level or pointing straight down if it can (see
+        // below), or else at any pitch.
         let relay_pitches = [0, 90];
+        let put_down_pitches = place_pitch_order(&relay_pitches);
         let release_gap = self.cfg.approach.release_gap_mm;
+        // A block taken above its centre is held that much higher (see
+        // `plan_move_telling`): the tip may be that much higher at either end.
+        let reaches = |x: f64, y: f64, centre_z_mm: f64, pitches: &[i32]| {
+            [0.0, 6.0, 12.0].iter().any(|above| {
+                let tip = Vector3::new(x, y, centre_z_mm + above);
+                !self.reachable_pitches(tip, pitches).is_empty()
+            })
+        };
         candidates.retain(|&(_, x, y)| {
-            let put_down = Vector3::new(x, y, Planner::centre_on(0.0, release_gap));
-            let picked_again = pick_pitches.is_empty()
-                || [0.0, 6.0, 12.0].iter().any(|above| {
-                    let tip = Vector3::new(x, y, BLOCK_MM / 2.0 + above);
-                    !self.reachable_pitches(tip, &pick_pitches).is_empty()
-                });
-            picked_again && !self.reachable_pitches(put_down, &relay_pitches).is_empty()
+            let put_down = Planner::centre_on(0.0, release_gap);
+            (pick_pitches.is_empty() || reaches(x, y, BLOCK_MM / 2.0, &pick_pitches))
+                && reaches(x, y, put_down, &put_down_pitches)
         });
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
         let azimuth = |x: f64, y: f64| y.atan2(x);
