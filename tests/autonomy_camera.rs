@@ -230,3 +230,28 @@ fn a_block_on_a_row_that_reaches_the_arm_is_seen() {
         assert!(found(b, 1), "{:?} of the row: {seen:#?}", b.colour);
     }
 }
+
+/// On task 5's board 8 a descent to a block is stopped 28 mm high by a block the camera
+/// has not seen beside the base; the fingers, closing there, wedge the block's top edge and
+/// push the arm up. They are opened again before the servos, held against it, trip their
+/// overload alarm (a tenth of a second).
+#[test]
+fn fingers_that_wedge_a_block_and_push_the_arm_up_are_opened_before_a_servo_trips() {
+    let run = HeadlessRun {
+        task: TaskId::Pyramid,
+        seed: 8,
+        faults: SimFaults::default(),
+        extra_camera_noise: 0.0,
+        blackout: false,
+        max_sim_s: 66.0,
+    };
+    let mut log = Vec::new();
+    let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
+    assert!(
+        log.iter()
+            .any(|t| t.contains("closing the fingers pushed the arm")),
+        "{log:#?}"
+    );
+    let why = o.report.abort_reason.clone().unwrap_or_default();
+    assert!(!why.contains("overload"), "{why}\n{log:#?}");
+}

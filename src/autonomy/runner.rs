@@ -120,6 +120,15 @@ fn tool_rotation(kin: &crate::kinematics::Kinematics, q: &JointVector) -> nalgeb
 /// arm standing up hides from the camera above, is in view.
 const LEANING_LOOKS_DEG: [f64; 2] = [-60.0, 60.0];
 
+/// The arm joint (not the gripper) under the heaviest load, and that load's fraction of
+/// its servo's torque.
+fn heaviest_arm_load(t: &ArmTelemetry) -> (Joint, f64) {
+    Joint::ARM
+        .iter()
+        .map(|j| (*j, t.joints[j.index()].load_frac.abs()))
+        .fold((Joint::Shoulder, 0.0), |a, b| if b.1 > a.1 { b } else { a })
+}
+
 /// Lifts straight up from the start, mm, tried as the first waypoints of a way round blocks.
 const LIFTS_BEFORE_TRANSIT_MM: [f64; 2] = [60.0, 120.0];
 
@@ -841,6 +850,22 @@ impl TaskRun {
             }
             State::Grasp => {
                 self.grip = Grip::Closed;
+                // Fingers closing on a block's top edge (a descent that touched something
+                // stopped them high) wedge it and push the arm up; held against it the
+                // servos trip in a tenth of a second. Open them again and look.
+                let (joint, load) = heaviest_arm_load(t);
+                if load >= self.cfg.grasp.contact_load {
+                    self.grip = Grip::Open;
+                    self.hold(out);
+                    self.failed_grasp(
+                        now,
+                        format!(
+                            "closing the fingers pushed the arm ({joint} load {:.0} %): opened them, look again",
+                            load * 100.0
+                        ),
+                    );
+                    return Ok(());
+                }
                 self.hold(out);
                 if now - self.entered_s >= self.cfg.grasp.settle_s
                     && t.joints[Joint::Grip.index()].speed_rad_s.abs() < 0.05
@@ -862,31 +887,13 @@ impl TaskRun {
                         format!("holding: grip load {:.0} %", g.load_frac.abs() * 100.0),
                     );
                 } else {
-                    self.attempts_on_block += 1;
                     self.grip = Grip::Open;
-                    if self.attempts_on_block >= self.cfg.grasp.max_attempts {
-                        let color = self.plan.as_ref().map(|p| format!("{:?}", p.mv.pick.color));
-                        self.go(
-                            State::Aborted,
-                            now,
-                            format!(
-                                "could not grasp the {} block in {} attempts",
-                                color.unwrap_or_default().to_lowercase(),
-                                self.attempts_on_block
-                            ),
-                        );
-                    } else {
-                        self.counts.grasp_retries += 1;
-                        self.go(
-                            State::Detect,
-                            now,
-                            format!(
-                                "nothing between the fingers (grip at {:.0} deg, load {:.0} %): look again",
-                                g.position_rad.to_degrees(),
-                                g.load_frac.abs() * 100.0
-                            ),
-                        );
-                    }
+                    let why = format!(
+                        "nothing between the fingers (grip at {:.0} deg, load {:.0} %): look again",
+                        g.position_rad.to_degrees(),
+                        g.load_frac.abs() * 100.0
+                    );
+                    self.failed_grasp(now, why);
                 }
             }
             State::Lift => {
@@ -1031,13 +1038,7 @@ impl TaskRun {
     /// trip their overload alarm (a tenth of a second); the state then goes on from there as
     /// if the descent had ended.
     fn guard_descent(&mut self, now_s: f64, t: &ArmTelemetry, releasing: bool) {
-        let Some((joint, load)) = Joint::ARM
-            .iter()
-            .map(|j| (*j, t.joints[j.index()].load_frac.abs()))
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-        else {
-            return;
-        };
+        let (joint, load) = heaviest_arm_load(t);
         let Some(plan) = &self.plan else {
             return;
         };
@@ -1646,6 +1647,28 @@ impl TaskRun {
             }
         }
         Err(e)
+    }
+
+    /// A grasp that failed (`why`): looked for again, or after too many attempts on the
+    /// block, the end of the task.
+    fn failed_grasp(&mut self, now: f64, why: String) {
+        self.attempts_on_block += 1;
+        self.grip = Grip::Open;
+        if self.attempts_on_block >= self.cfg.grasp.max_attempts {
+            let color = self.plan.as_ref().map(|p| format!("{:?}", p.mv.pick.color));
+            self.go(
+                State::Aborted,
+                now,
+                format!(
+                    "could not grasp the {} block in {} attempts",
+                    color.unwrap_or_default().to_lowercase(),
+                    self.attempts_on_block
+                ),
+            );
+        } else {
+            self.counts.grasp_retries += 1;
+            self.go(State::Detect, now, why);
+        }
     }
 
     /// Looks again with the arm leaning away, one side then the other (the arm standing up
