@@ -13,6 +13,9 @@ use crate::sim::TaskId;
 pub const LEVELS: usize = 6;
 /// Centre-to-centre spacing in a row, mm (a 2 mm gap; 5 mm is allowed).
 pub const SPACING_MM: f64 = BLOCK_MM + 2.0;
+/// How near its slot a bottom-row block must be seen, mm: the row's gaps may be 5 mm at
+/// most, and they are 2 mm as planned.
+pub const BOTTOM_TOL_MM: f64 = 3.5;
 /// Distance of the wall's middle from the base axis, mm.
 pub const WALL_CENTRE_MM: f64 = 185.0;
 
@@ -79,6 +82,7 @@ const UNREACHABLE_COST: u32 = 50;
 fn wall_structure(theta: f64) -> Structure {
     let mut s = Structure::new(pyramid_slots(theta, WALL_CENTRE_MM), 6.0);
     s.min_gap_mm = Some(SPACING_MM - BLOCK_MM);
+    s.bottom_tol_mm = Some(BOTTOM_TOL_MM);
     // Keep parked blocks off the whole strip, not only the slots. Nothing lies beyond the
     // outer end that the hand, reaching out from the base, could meet.
     let u = (theta.cos(), theta.sin());

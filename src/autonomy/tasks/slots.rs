@@ -66,6 +66,10 @@ pub struct Structure {
     filled: Vec<Option<Filled>>,
     /// How close a block must be to a slot to count as in it, mm.
     pub tol_mm: f64,
+    /// How close a block must be to a slot on the board to count as in it, mm, if closer
+    /// than `tol_mm` (a pyramid's bottom row: two neighbours off the other way each by a
+    /// few millimetres open a gap wider than allowed).
+    pub bottom_tol_mm: Option<f64>,
     /// Points that must stay clear of parked blocks (besides the slots): (x, y, radius) mm.
     pub keep_out: Vec<(f64, f64, f64)>,
     /// Stacks (a block on a block) this near a keep-out point are in the way as well, mm (0:
@@ -102,6 +106,7 @@ impl Structure {
             slots,
             filled: vec![None; n],
             tol_mm,
+            bottom_tol_mm: None,
             keep_out: Vec::new(),
             stacks_keep_out_mm: 0.0,
             keep_unseen: false,
@@ -200,6 +205,13 @@ impl Structure {
         ))
     }
 
+    fn tol_for(&self, level: u8) -> f64 {
+        match self.bottom_tol_mm {
+            Some(t) if level == 1 => t.min(self.tol_mm),
+            _ => self.tol_mm,
+        }
+    }
+
     fn support_middle(&self, i: usize) -> (f64, f64) {
         let s = &self.slots[i];
         let known: Vec<(f64, f64)> = s
@@ -221,7 +233,7 @@ impl Structure {
     fn fits(&self, i: usize, b: &SeenBlock) -> bool {
         let (x, y) = self.target_xy(i);
         b.level == self.slots[i].level
-            && b.distance_xy(x, y) <= self.tol_mm
+            && b.distance_xy(x, y) <= self.tol_for(self.slots[i].level)
             && self.slots[i].color.is_none_or(|c| c == b.color)
     }
 
@@ -633,6 +645,35 @@ mod tests {
         let mv = s.next_move(&p).unwrap().unwrap();
         assert_eq!(s.progress(), (2, 3));
         assert_eq!(mv.pick.color, BlockColor::Blue, "{mv:?}");
+    }
+
+    #[test]
+    fn a_tighter_bottom_tolerance_holds_for_the_board_level_only() {
+        let order = [BlockColor::Red, BlockColor::Green, BlockColor::Blue];
+        let look = |red_x: f64, green_x: f64| Percept {
+            time_s: 0.0,
+            blocks: vec![
+                seen(BlockColor::Red, red_x, -10.0, 1),
+                seen(BlockColor::Green, green_x, -10.0, 2),
+                seen(BlockColor::Blue, 202.0, 138.0, 1),
+            ],
+        };
+        for (bottom_tol, red_x, filled) in [
+            (None, -105.0, 2),
+            (Some(3.5), -105.0, 0),
+            (Some(3.5), -107.0, 2),
+        ] {
+            let mut s = Structure::new(stack_slots(-110.0, -10.0, &order), 6.0);
+            s.bottom_tol_mm = bottom_tol;
+            // Seen 5 mm (or 3 mm) off its slot; the green on it 5 mm off the red.
+            s.observe(&look(red_x, red_x + 5.0));
+            s.observe(&look(red_x, red_x + 5.0));
+            let ok_levels = (0..2).filter(|&i| s.filled[i].is_some()).count();
+            assert_eq!(
+                ok_levels, filled,
+                "bottom tolerance {bottom_tol:?}, red at {red_x}"
+            );
+        }
     }
 
     #[test]
