@@ -205,6 +205,7 @@ impl Structure {
         ))
     }
 
+    /// How close a block must be to a slot on `level` to count as in it, mm.
     fn tol_for(&self, level: u8) -> f64 {
         match self.bottom_tol_mm {
             Some(t) if level == 1 => t.min(self.tol_mm),
