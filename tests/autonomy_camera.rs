@@ -5,7 +5,6 @@
 use armlab::autonomy::headless::{HeadlessRun, HeadlessSetup, run_headless};
 use armlab::config::ArmConfig;
 use armlab::sim::TaskId;
-use armlab::sim::bus::SimFaults;
 use std::path::PathBuf;
 
 fn setup() -> HeadlessSetup {
@@ -17,14 +16,7 @@ fn setup() -> HeadlessSetup {
 /// pyramid's board (layout seed `seed`), the arm standing at its start pose.
 fn look_at(seed: u64, blocks: Vec<armlab::sim::PlacedBlock>) -> armlab::autonomy::Percept {
     use armlab::autonomy::headless::Rig;
-    let run = HeadlessRun {
-        task: TaskId::Pyramid,
-        seed,
-        faults: SimFaults::default(),
-        extra_camera_noise: 0.0,
-        blackout: false,
-        max_sim_s: 10.0,
-    };
+    let run = HeadlessRun::fault_free(TaskId::Pyramid, seed, 10.0);
     let layout = armlab::sim::Layout {
         task: Some(TaskId::Pyramid),
         seed: Some(seed),
@@ -41,14 +33,7 @@ fn look_at(seed: u64, blocks: Vec<armlab::sim::PlacedBlock>) -> armlab::autonomy
 /// finds it and succeeds.
 #[test]
 fn a_block_the_arm_hides_is_found_by_looking_again_leaning_aside() {
-    let run = HeadlessRun {
-        task: TaskId::PickStack,
-        seed: 6,
-        faults: SimFaults::default(),
-        extra_camera_noise: 0.0,
-        blackout: false,
-        max_sim_s: 120.0,
-    };
+    let run = HeadlessRun::fault_free(TaskId::PickStack, 6, 120.0);
     let mut log = Vec::new();
     let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
     assert!(
@@ -237,14 +222,7 @@ fn a_block_on_a_row_that_reaches_the_arm_is_seen() {
 /// overload alarm (a tenth of a second).
 #[test]
 fn fingers_that_wedge_a_block_and_push_the_arm_up_are_opened_before_a_servo_trips() {
-    let run = HeadlessRun {
-        task: TaskId::Pyramid,
-        seed: 8,
-        faults: SimFaults::default(),
-        extra_camera_noise: 0.0,
-        blackout: false,
-        max_sim_s: 66.0,
-    };
+    let run = HeadlessRun::fault_free(TaskId::Pyramid, 8, 66.0);
     let mut log = Vec::new();
     let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
     assert!(

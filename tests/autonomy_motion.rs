@@ -10,7 +10,6 @@ use armlab::autonomy::{Percept, SeenBlock};
 use armlab::clock::Clock;
 use armlab::config::ArmConfig;
 use armlab::sim::TaskId;
-use armlab::sim::bus::SimFaults;
 use armlab::vision::BlockColor;
 use std::path::PathBuf;
 
@@ -62,18 +61,6 @@ fn oracle(rig: &mut Rig) -> Result<Percept, String> {
     })
 }
 
-/// A run of `task` on `seed`'s board, with no bus faults and no extra camera noise.
-fn clean_run(task: TaskId, seed: u64, max_sim_s: f64) -> HeadlessRun {
-    HeadlessRun {
-        task,
-        seed,
-        faults: SimFaults::default(),
-        extra_camera_noise: 0.0,
-        blackout: false,
-        max_sim_s,
-    }
-}
-
 /// Exact eyes that, when `shaded`, do not see the blocks within 110 mm of the base axis
 /// (where the arm standing at the look pose hides them).
 fn shaded_beside_the_base(rig: &mut Rig, shaded: bool) -> Result<Percept, String> {
@@ -83,7 +70,7 @@ fn shaded_beside_the_base(rig: &mut Rig, shaded: bool) -> Result<Percept, String
 }
 
 fn run(task: TaskId, seed: u64) -> armlab::autonomy::headless::HeadlessOutcome {
-    let run = clean_run(task, seed, 400.0);
+    let run = HeadlessRun::fault_free(task, seed, 400.0);
     run_headless_with_eyes(&setup(), &run, &mut oracle, |t| eprintln!("{t}")).unwrap()
 }
 
@@ -127,7 +114,7 @@ fn task_5_with_exact_eyes() {
 #[test]
 fn a_descent_that_touches_an_unseen_block_stops_and_lets_go_there_without_a_servo_fault() {
     let setup = setup();
-    let run = clean_run(TaskId::PickPlace, 1, 60.0);
+    let run = HeadlessRun::fault_free(TaskId::PickPlace, 1, 60.0);
     // Where the first block goes: a clean run shows it.
     let clean = run_headless_with_eyes(&setup, &run, &mut oracle, |_| ()).unwrap();
     let first = clean.report.blocks[0];
@@ -238,7 +225,7 @@ fn survey() {
         .unwrap();
     let mut ok = 0;
     for seed in a..=b {
-        let runcfg = clean_run(task, seed, 400.0);
+        let runcfg = HeadlessRun::fault_free(task, seed, 400.0);
         // SURVEY_LOG=1 prints every transition.
         let log = std::env::var("SURVEY_LOG").is_ok();
         let o = run_headless_with_eyes(&setup(), &runcfg, &mut oracle, |t| {
@@ -271,7 +258,7 @@ fn blocks_the_camera_loses_beside_the_base_are_still_gone_round() {
     // them from earlier looks, with the yaw their places gave them, so that the arm's ways
     // go round them as if it saw them.
     let setup = setup();
-    let run = clean_run(TaskId::LineUp, 20, 200.0);
+    let run = HeadlessRun::fault_free(TaskId::LineUp, 20, 200.0);
     let mut shaded = |rig: &mut Rig| {
         let first_look = rig.clock.now_s() < 1.0;
         shaded_beside_the_base(rig, !first_look)
@@ -339,7 +326,7 @@ fn a_block_put_down_where_the_upright_arm_hides_it_is_looked_for_leaning_aside()
     // stands over them); leaning aside, it does. A block put down there is looked for
     // leaning aside before it is judged lost and placed again.
     let setup = setup();
-    let run = clean_run(TaskId::LineUp, 20, 200.0);
+    let run = HeadlessRun::fault_free(TaskId::LineUp, 20, 200.0);
     let mut shaded = |rig: &mut Rig| {
         let upright = rig
             .world

@@ -11,7 +11,6 @@ use armlab::autonomy::pilot::{Eyes, Pilot, PilotEvent, PilotRequest};
 use armlab::autonomy::{Percept, SeenBlock, State};
 use armlab::clock::Clock;
 use armlab::config::ArmConfig;
-use armlab::sim::bus::SimFaults;
 use armlab::sim::{SharedWorld, TaskId};
 use armlab::vision::BlockColor;
 use std::path::PathBuf;
@@ -52,14 +51,7 @@ impl Eyes for Exact {
 }
 
 fn run_cfg(task: TaskId) -> HeadlessRun {
-    HeadlessRun {
-        task,
-        seed: 1,
-        faults: SimFaults::default(),
-        extra_camera_noise: 0.0,
-        blackout: false,
-        max_sim_s: 60.0,
-    }
+    HeadlessRun::fault_free(task, 1, 60.0)
 }
 
 /// Task 1 on the simulated arm with exact eyes, started through the pilot and ticked once.

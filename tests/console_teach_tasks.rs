@@ -19,7 +19,6 @@ use armlab::autonomy::{Percept, SeenBlock};
 use armlab::clock::Clock;
 use armlab::config::{ArmConfig, atomic_write};
 use armlab::kinematics::Joint;
-use armlab::sim::bus::SimFaults;
 use armlab::sim::{RefereeRules, RunFacts, SharedWorld, TaskId, referee};
 use armlab::tui::app::{App, Effect, Msg, Saved, SimRequest};
 use armlab::tui::effects::list_paths;
@@ -90,14 +89,7 @@ struct Desk {
 impl Desk {
     fn new(task: TaskId) -> Desk {
         let s = setup();
-        let run = HeadlessRun {
-            task,
-            seed: 1,
-            faults: SimFaults::default(),
-            extra_camera_noise: 0.0,
-            blackout: false,
-            max_sim_s: 60.0,
-        };
+        let run = HeadlessRun::fault_free(task, 1, 60.0);
         let mut rig = Rig::new(&s, &run).unwrap();
         let (req_tx, req_rx) = mpsc::channel();
         let (ev_tx, ev_rx) = mpsc::channel();

@@ -10,7 +10,6 @@ use super::tasks::{Move, PlaceTarget, TaskError, TaskLogic};
 use crate::arm::ArmCommand;
 use crate::clock::Clock;
 use crate::kinematics::{Elbow, Target};
-use crate::sim::bus::SimFaults;
 use crate::sim::{BlockColour, Layout, PlacedBlock, TaskId};
 use crate::vision::BlockColor;
 use serde::Serialize;
@@ -124,14 +123,7 @@ pub fn run_accuracy(
             grasp_failure: None,
         };
         for trial in 0..trials {
-            let run = HeadlessRun {
-                task: TaskId::PickPlace,
-                seed: u64::from(trial),
-                faults: SimFaults::default(),
-                extra_camera_noise: 0.0,
-                blackout: false,
-                max_sim_s: 60.0,
-            };
+            let run = HeadlessRun::fault_free(TaskId::PickPlace, u64::from(trial), 60.0);
             // Motion accuracy: from a start pose that differs per trial, to the IK solution.
             let mut rig = Rig::with_layout(setup, &run, &Layout::default())?;
             let start = [

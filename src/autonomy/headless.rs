@@ -88,6 +88,21 @@ pub struct HeadlessRun {
     pub max_sim_s: f64,
 }
 
+impl HeadlessRun {
+    /// A run of `task` on `seed`'s board with no bus faults, no extra camera noise and the
+    /// camera on, giving up after `max_sim_s` simulated seconds.
+    pub fn fault_free(task: TaskId, seed: u64, max_sim_s: f64) -> Self {
+        HeadlessRun {
+            task,
+            seed,
+            faults: SimFaults::default(),
+            extra_camera_noise: 0.0,
+            blackout: false,
+            max_sim_s,
+        }
+    }
+}
+
 /// The outcome of a headless run.
 #[derive(Debug, Clone)]
 pub struct HeadlessOutcome {
