@@ -233,3 +233,37 @@ fn fingers_that_wedge_a_block_and_push_the_arm_up_are_opened_before_a_servo_trip
     let why = o.report.abort_reason.clone().unwrap_or_default();
     assert!(!why.contains("overload"), "{why}\n{log:#?}");
 }
+
+/// On task 5's board 14 a black block stands 100 mm from the base, where the arm at the
+/// look pose hides it, half under the bottom row's fifth slot. A block put down there comes
+/// down early on it and lands off its place: the task looks again leaning aside, sees the
+/// black block, keeps it in mind though another black block is seen elsewhere, moves it
+/// out of the way and fills the slot (it used to put block after block on it, then give
+/// up).
+#[test]
+fn a_block_that_comes_down_early_on_an_unseen_one_makes_the_task_look_leaning_and_clear_it() {
+    let run = HeadlessRun::fault_free(TaskId::Pyramid, 14, 45.0);
+    let mut log = Vec::new();
+    let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
+    let early = log
+        .iter()
+        .position(|t| t.contains("came down early on something: looking again"))
+        .unwrap_or_else(|| panic!("{log:#?}"));
+    let cleared = log[early..]
+        .iter()
+        .position(|t| t.contains("move black out of the way"))
+        .unwrap_or_else(|| panic!("{log:#?}"));
+    assert!(
+        log[early + cleared..]
+            .iter()
+            .any(|t| t.contains("placed") && t.contains("check release -> plan")),
+        "{log:#?}"
+    );
+    assert!(
+        log.iter().any(|t| t.contains("to slot 6 (level 1)")),
+        "{log:#?}"
+    );
+    // Not given up before the time allowed.
+    let why = o.report.abort_reason.clone().unwrap_or_default();
+    assert!(why.starts_with("out of time"), "{why}\n{log:#?}");
+}

@@ -25,26 +25,41 @@ pub fn merge_looks(now: Percept, before: &Percept) -> Percept {
 }
 
 /// The blocks of look `now`, and those of the look before it that `now` has lost without a
-/// trace: no block of that colour is seen anywhere and nothing at all where it stood. The
-/// arm standing at the look pose shades, or hides, parts of the board, and a block there
-/// drops out of one look and comes back in the next; it is still there, and the ways the
-/// arm plans must still go round it. (The block the arm has just put down is in `before`
-/// where it was put, so it too is remembered there if the look after the release misses it.)
+/// trace: fewer blocks of that colour are seen than before and nothing at all where it
+/// stood. The arm standing at the look pose shades, or hides, parts of the board, and a
+/// block there drops out of one look and comes back in the next; it is still there, and the
+/// ways the arm plans must still go round it. (The block the arm has just put down is in
+/// `before` where it was put, so it too is remembered there if the look after the release
+/// misses it.) Colours repeat on a crowded board: one block of a colour seen elsewhere does
+/// not account for another that went missing, but as many of that colour seen as before do
+/// (a block moved is seen where it went).
 pub fn remember_hidden(now: Percept, before: &Percept) -> Percept {
     if now.blocks.is_empty() {
         // A blank look (a camera gone dark, the board cleared) is not filled in from memory:
         // the task must see that it sees nothing.
         return now;
     }
+    let count = |p: &Percept, c: BlockColor| p.blocks.iter().filter(|b| b.color == c).count();
     let mut blocks = now.blocks.clone();
-    for b in &before.blocks {
-        let lost = !now
+    let mut colors: Vec<BlockColor> = before.blocks.iter().map(|b| b.color).collect();
+    colors.sort();
+    colors.dedup();
+    for c in colors {
+        let missing = count(before, c).saturating_sub(count(&now, c));
+        let mut lost: Vec<SeenBlock> = before
             .blocks
             .iter()
-            .any(|n| n.color == b.color || n.distance_xy(b.x_mm, b.y_mm) < BLOCK_MM * 0.75);
-        if lost {
-            blocks.push(*b);
-        }
+            .filter(|b| b.color == c && !is_stand_in(b))
+            .filter(|b| {
+                !now.blocks
+                    .iter()
+                    .any(|n| n.distance_xy(b.x_mm, b.y_mm) < BLOCK_MM * 0.75)
+            })
+            .copied()
+            .collect();
+        // The arm hides the board nearest the base most.
+        lost.sort_by(|a, b| a.x_mm.hypot(a.y_mm).total_cmp(&b.x_mm.hypot(b.y_mm)));
+        blocks.extend(lost.into_iter().take(missing));
     }
     Percept {
         time_s: now.time_s,
@@ -67,6 +82,17 @@ pub fn is_same_block(s: &SeenBlock, b: &SeenBlock) -> bool {
     s.color == b.color && s.distance_xy(b.x_mm, b.y_mm) < 5.0
 }
 
+/// The detector's confidence given to the stand-in for a stack's unseen new top (see
+/// [`take_off`]): no detection reports it.
+const STAND_IN_CONFIDENCE: f64 = 0.0;
+
+/// Whether `b` is a stand-in for a stack's top not seen yet, not a block seen: a look that
+/// shows nothing there settles it (the stack was one block high after all, or the block
+/// taken off lay tilted on another's edge), and it is not remembered past that look.
+pub fn is_stand_in(b: &SeenBlock) -> bool {
+    b.confidence <= STAND_IN_CONFIDENCE
+}
+
 /// Takes block `b` off the board `p` knows. The stack it was taken off stays: its new top
 /// has not been seen yet, but the arm must not run into it (its colour here is a stand-in
 /// until the next look tells).
@@ -76,7 +102,7 @@ pub fn take_off(p: &mut Percept, b: &SeenBlock) {
         p.blocks.push(SeenBlock {
             top_z_mm: b.top_z_mm - BLOCK_MM,
             level: b.level - 1,
-            confidence: 0.0,
+            confidence: STAND_IN_CONFIDENCE,
             ..*b
         });
     }
@@ -127,6 +153,37 @@ mod tests {
         ]);
         let known = remember_hidden(now.clone(), &before);
         assert_eq!(known.blocks, now.blocks);
+    }
+
+    #[test]
+    fn a_block_lost_is_remembered_though_another_of_its_colour_is_seen_elsewhere() {
+        let before = look(vec![
+            block(BlockColor::Black, -265.0, 80.0, 1),
+            block(BlockColor::Black, 99.0, -19.0, 1),
+            block(BlockColor::Red, 150.0, 60.0, 1),
+        ]);
+        let now = look(vec![
+            block(BlockColor::Black, -265.0, 80.0, 1),
+            block(BlockColor::Red, 150.0, 60.0, 1),
+        ]);
+        let known = remember_hidden(now.clone(), &before);
+        assert_eq!(known.blocks.len(), 3, "{known:?}");
+        assert!(
+            known
+                .blocks
+                .iter()
+                .any(|b| b.color == BlockColor::Black && b.distance_xy(99.0, -19.0) < 1e-9)
+        );
+        // The stand-in for a stack's new top, where the next look sees nothing, is not.
+        let mut taken = before.clone();
+        let top = block(BlockColor::Red, 132.0, 1.0, 2);
+        taken.blocks.push(top);
+        take_off(&mut taken, &top);
+        let known = remember_hidden(now, &taken);
+        assert!(
+            known.blocks.iter().all(|b| b.distance_xy(132.0, 1.0) > 1.0),
+            "{known:?}"
+        );
     }
 
     #[test]

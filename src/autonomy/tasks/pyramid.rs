@@ -16,6 +16,9 @@ pub const SPACING_MM: f64 = BLOCK_MM + 2.0;
 /// How near its slot a bottom-row block must be seen, mm: the row's gaps may be 5 mm at
 /// most, and they are 2 mm as planned.
 pub const BOTTOM_TOL_MM: f64 = 3.5;
+/// The widest gap between two bottom-row blocks that counts as in place, mm, as seen: the
+/// referee allows 5, and a block in a row is seen up to a millimetre or so off.
+pub const BOTTOM_MAX_GAP_MM: f64 = 4.5;
 /// Distance of the wall's middle from the base axis, mm.
 pub const WALL_CENTRE_MM: f64 = 185.0;
 
@@ -83,6 +86,7 @@ fn wall_structure(theta: f64) -> Structure {
     let mut s = Structure::new(pyramid_slots(theta, WALL_CENTRE_MM), 6.0);
     s.min_gap_mm = Some(SPACING_MM - BLOCK_MM);
     s.bottom_tol_mm = Some(BOTTOM_TOL_MM);
+    s.bottom_max_gap_mm = Some(BOTTOM_MAX_GAP_MM);
     // Keep parked blocks off the whole strip, not only the slots. Nothing lies beyond the
     // outer end that the hand, reaching out from the base, could meet.
     let u = (theta.cos(), theta.sin());

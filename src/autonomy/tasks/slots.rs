@@ -93,6 +93,12 @@ pub struct Structure {
     /// own places; with `any_order`, to any filled neighbour). A wall's blocks land a millimetre or two off; the next one, put down at
     /// its nominal place, would be lowered onto its neighbour's side.
     pub min_gap_mm: Option<f64>,
+    /// The widest gap allowed between neighbours on the board, mm, if bounded (a pyramid's
+    /// bottom row: 5 mm). A bottom-row slot then also moves towards a neighbour put down
+    /// before it that landed too far (up to [`MAX_GAP_SHIFT_MM`]), and a block newly seen
+    /// in it counts only within this gap of that neighbour: each block's few millimetres
+    /// off would otherwise add up to a gap too wide between two of them.
+    pub bottom_max_gap_mm: Option<f64>,
     /// Other blocks that would do for the last move's slot as well, best first (see
     /// [`super::TaskLogic::alternatives`]).
     alternatives: Vec<Move>,
@@ -114,6 +120,7 @@ impl Structure {
             any_order: false,
             lead: 0,
             min_gap_mm: None,
+            bottom_max_gap_mm: None,
             alternatives: Vec::new(),
         }
     }
@@ -144,13 +151,17 @@ impl Structure {
         };
         let level = self.slots[i].level;
         let want = BLOCK_MM + gap;
-        // The neighbours put down before that landed too close: earlier in build order, or
-        // in a structure filled in any order, any filled one.
-        let before = if self.any_order { self.slots.len() } else { i };
-        let close: Vec<Filled> = (0..before)
-            .filter(|&j| j != i && self.slots[j].level == level)
-            .filter_map(|j| self.filled[j])
-            .filter(|f| (x - f.x_mm).hypot(y - f.y_mm) < want)
+        // The neighbours put down before that landed too close (or, in a bottom row with
+        // its gaps bounded, too far): earlier in build order, or in a structure filled in
+        // any order, any filled one.
+        let pull = level == 1 && self.bottom_max_gap_mm.is_some();
+        let close: Vec<Filled> = self
+            .row_neighbours_before(i)
+            .filter_map(|j| self.filled[j].map(|f| (j, f)))
+            .filter(|&(j, f)| {
+                (x - f.x_mm).hypot(y - f.y_mm) < want || (pull && self.adjacent(i, j, want))
+            })
+            .map(|(_, f)| f)
             .collect();
         if self.any_order && close.len() >= 2 {
             // Between two (a line's slot whose both neighbours are down): their middle.
@@ -167,7 +178,8 @@ impl Structure {
         for f in close {
             let d = (x - f.x_mm).hypot(y - f.y_mm);
             if d > 1e-6 {
-                let shift = (want - d).min(MAX_GAP_SHIFT_MM);
+                // Negative: towards a neighbour too far.
+                let shift = (want - d).clamp(-MAX_GAP_SHIFT_MM, MAX_GAP_SHIFT_MM);
                 x += (x - f.x_mm) / d * shift;
                 y += (y - f.y_mm) / d * shift;
             }
@@ -203,6 +215,36 @@ impl Structure {
             s.x_mm + a.0 + (b.0 - a.0) * k,
             s.y_mm + a.1 + (b.1 - a.1) * k,
         ))
+    }
+
+    /// The slots on slot `i`'s level put down before it: earlier in build order, or in a
+    /// structure filled in any order, any other.
+    fn row_neighbours_before(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+        let before = if self.any_order { self.slots.len() } else { i };
+        let level = self.slots[i].level;
+        (0..before).filter(move |&j| j != i && self.slots[j].level == level)
+    }
+
+    /// Whether slots `i` and `j` are neighbours: their places `spacing_mm` apart, or less.
+    fn adjacent(&self, i: usize, j: usize, spacing_mm: f64) -> bool {
+        let (a, b) = (&self.slots[i], &self.slots[j]);
+        (a.x_mm - b.x_mm).hypot(a.y_mm - b.y_mm) < spacing_mm + 1.0
+    }
+
+    /// Whether block `b` in bottom-row slot `i` keeps within the widest gap allowed of the
+    /// neighbours put down before it (see [`Structure::bottom_max_gap_mm`]).
+    fn within_gaps(&self, i: usize, b: &SeenBlock) -> bool {
+        let Some(max_gap) = self.bottom_max_gap_mm else {
+            return true;
+        };
+        if self.slots[i].level != 1 {
+            return true;
+        }
+        let spacing = BLOCK_MM + self.min_gap_mm.unwrap_or(0.0);
+        self.row_neighbours_before(i)
+            .filter(|&j| self.adjacent(i, j, spacing))
+            .filter_map(|j| self.filled[j])
+            .all(|f| b.distance_xy(f.x_mm, f.y_mm) - BLOCK_MM <= max_gap)
     }
 
     /// How close a block must be to a slot on `level` to count as in it, mm.
@@ -294,6 +336,9 @@ impl Structure {
                         && b.confidence < UNSURE_CONFIDENCE
                         && b.distance_xy(f.x_mm, f.y_mm) < UNSURE_DRIFT_MM
                 });
+                // A block newly in a bottom-row slot must keep its gaps too (checked only
+                // then: a neighbour seen a millimetre further later does not take it out).
+                let fits = fits && (before[i].is_some() || self.within_gaps(i, b));
                 self.filled[i] = unmoved.or_else(|| {
                     fits.then_some(Filled {
                         x_mm: b.x_mm,
@@ -792,6 +837,39 @@ mod tests {
         s.min_gap_mm = None;
         s.observe(&look(vec![seen(BlockColor::Red, 282.0, 0.0, 1)]));
         assert!((s.target_xy(1).0 - 245.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_bottom_row_slot_keeps_its_spacing_to_a_neighbour_that_landed_too_far() {
+        let mut s = wall();
+        s.bottom_max_gap_mm = Some(4.5);
+        // Slot 1 at 285 mm; its block landed 2 mm outwards: slot 2 follows it out.
+        s.observe(&look(vec![seen(BlockColor::Red, 287.0, 0.0, 1)]));
+        let (x, y) = s.target_xy(1);
+        assert!((x - 247.0).abs() < 1e-9 && y.abs() < 1e-9, "{x} {y}");
+        // At most by the limit.
+        let mut far = wall();
+        far.bottom_max_gap_mm = Some(4.5);
+        far.observe(&look(vec![seen(BlockColor::Red, 290.5, 0.0, 1)]));
+        assert!((far.target_xy(1).0 - (245.0 + MAX_GAP_SHIFT_MM)).abs() < 1e-9);
+        // A block in slot 2 within its tolerance of 245 mm but 5 mm from slot 1's block
+        // does not fill it; 4 mm from it, it does.
+        s.bottom_tol_mm = Some(3.5);
+        let red = seen(BlockColor::Red, 287.0, 0.0, 1);
+        s.observe(&look(vec![red, seen(BlockColor::Blue, 244.0, 0.0, 1)]));
+        assert_eq!(s.progress().0, 1, "a 5 mm gap");
+        s.observe(&look(vec![red, seen(BlockColor::Blue, 245.0, 0.0, 1)]));
+        assert_eq!(s.progress().0, 2, "a 4 mm gap");
+        // Once in, a later sighting of the neighbour a little further does not take it out.
+        s.observe(&look(vec![
+            seen(BlockColor::Red, 288.0, 0.0, 1),
+            seen(BlockColor::Blue, 245.0, 0.0, 1),
+        ]));
+        assert_eq!(s.progress().0, 2);
+        // Upper rows and a wall without the bound keep the nominal places.
+        let mut plain = wall();
+        plain.observe(&look(vec![seen(BlockColor::Red, 287.0, 0.0, 1)]));
+        assert!((plain.target_xy(1).0 - 245.0).abs() < 1e-9);
     }
 
     #[test]
