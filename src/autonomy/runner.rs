@@ -726,8 +726,8 @@ impl TaskRun {
                             } else {
                                 "is not seen at its place"
                             };
-                            let why = format!("the {:?} block {what}", plan.mv.pick.color)
-                                .to_lowercase();
+                            let why =
+                                format!("the {:?} block {what}", plan.mv.pick.color).to_lowercase();
                             self.look_leaning(now, fresh, State::CheckRelease, &why);
                             return Ok(());
                         }
