@@ -148,6 +148,11 @@ const LIFT_PITCH_CHANGES_DEG: [f64; 7] = [0.0, 10.0, -10.0, 20.0, -20.0, 30.0, -
 /// that, the way counts as blocked, so that a crowded board does not stall the run.
 const PLANS_PER_STEP: u32 = 400;
 
+/// How far above its centre a block may be taken, mm, tried in this order: near the base the
+/// arm cannot bring the tip down to a block's centre, and takes it higher (the fingers still
+/// reach well down its sides).
+const GRASP_ABOVE_CENTRE_MM: [f64; 3] = [0.0, 6.0, 12.0];
+
 /// At most this many blocks are tried by way of a relay for one step (see
 /// [`TaskRun::plan_with_alternatives`]).
 const MAX_RELAYED_CANDIDATES: usize = 3;
@@ -1200,7 +1205,7 @@ impl TaskRun {
         // Near the base the arm cannot bring the tip down to a block's centre: it takes the
         // block a little above its centre instead (the fingers still reach well down its
         // sides), and the block then hangs that much below the tip.
-        for grasp_above_mm in [0.0, 6.0, 12.0] {
+        for grasp_above_mm in GRASP_ABOVE_CENTRE_MM {
             for &place_pitch in &order {
                 let pick_pitches: Vec<i32> = [place_pitch, place_pitch - 90, place_pitch + 90]
                     .into_iter()
@@ -1493,13 +1498,13 @@ impl TaskRun {
         // A block taken above its centre is held that much higher (see
         // `plan_move_telling`): the tip may be that much higher at either end.
         let reaches = |x: f64, y: f64, centre_z_mm: f64, pitches: &[i32]| {
-            [0.0, 6.0, 12.0].iter().any(|above| {
+            GRASP_ABOVE_CENTRE_MM.iter().any(|above| {
                 let tip = Vector3::new(x, y, centre_z_mm + above);
-                !self.reachable_pitches(tip, pitches).is_empty()
+                self.reaches_at_some(tip, pitches)
             })
         };
+        let put_down = Planner::centre_on(0.0, release_gap);
         candidates.retain(|&(_, x, y)| {
-            let put_down = Planner::centre_on(0.0, release_gap);
             (pick_pitches.is_empty() || reaches(x, y, BLOCK_MM / 2.0, &pick_pitches))
                 && reaches(x, y, put_down, &put_down_pitches)
         });
@@ -1572,22 +1577,32 @@ impl TaskRun {
         })
     }
 
-    /// The pitches of `pitches_deg` at which the arm brings its tip to `tip_mm` within its
-    /// joint limits (elbow up; clearance aside).
-    fn reachable_pitches(&self, tip_mm: Vector3<f64>, pitches_deg: &[i32]) -> Vec<i32> {
+    /// Whether the arm brings its tip to `tip_mm` at `pitch_deg` within its joint limits
+    /// (elbow up; clearance aside).
+    fn reaches_at(&self, tip_mm: Vector3<f64>, pitch_deg: i32) -> bool {
         let t = Target {
             x_mm: tip_mm.x,
             y_mm: tip_mm.y,
             z_mm: tip_mm.z,
         };
-        let rest = self.last_goal;
+        let pitch = f64::from(pitch_deg).to_radians();
+        self.planner
+            .kin
+            .inverse(t, pitch, Elbow::Up, &self.last_goal)
+            .is_ok()
+    }
+
+    /// Whether the arm reaches `tip_mm` at any of `pitches_deg` (see [`Self::reaches_at`]).
+    fn reaches_at_some(&self, tip_mm: Vector3<f64>, pitches_deg: &[i32]) -> bool {
+        pitches_deg.iter().any(|&q| self.reaches_at(tip_mm, q))
+    }
+
+    /// The pitches of `pitches_deg` the arm reaches `tip_mm` at (see [`Self::reaches_at`]).
+    fn reachable_pitches(&self, tip_mm: Vector3<f64>, pitches_deg: &[i32]) -> Vec<i32> {
         pitches_deg
             .iter()
             .copied()
-            .filter(|&q| {
-                let pitch = f64::from(q).to_radians();
-                self.planner.kin.inverse(t, pitch, Elbow::Up, &rest).is_ok()
-            })
+            .filter(|&q| self.reaches_at(tip_mm, q))
             .collect()
     }
 
