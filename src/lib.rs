@@ -13,7 +13,7 @@
 //! | [`arm`] | the hardware trait, limit clamping, E-stop, the controller and its control-loop thread | UI, tasks |
 //! | [`sim`] | simulated servos and the byte-level bus they answer on, the workcell world on a fixed step (servos 1 kHz, rapier physics 240 Hz), the simulated arm, the simulated Kinect, seeded task layouts, the referee and run reports | UI |
 //! | [`vision`] | camera sources, calibration math (`camera.toml`), the block detector (`colors.toml`) | tasks, UI |
-//! | [`autonomy`] | the tasks' Moore state machine (`runner`), grasp and release planning (`planner`), keeping the arm off the blocks (`clearance`) and moving blocks that stand in its way aside (`way`), the five tasks' goal logic (`tasks`), teach and repeat, headless runs | UI; its planning never sees the simulator's ground truth, only percepts and telemetry |
+//! | [`autonomy`] | the tasks' Moore state machine (`runner`; a move's plan with alternatives, relays and clearing in `runner::planning`), grasp and release planning (`planner`), keeping the arm off the blocks (`clearance`) and moving blocks that stand in its way aside (`way`), the five tasks' goal logic (`tasks`), teach and repeat, headless runs | UI; its planning never sees the simulator's ground truth, only percepts and telemetry |
 //! | [`config`] | TOML files with errors naming file, line and key; atomic writes; `arm.toml` | UI |
 //! | [`clock`] | wall and simulated clocks, so one code path runs in real and simulated time | everything |
 //! | [`tui`] | the console: app state and update logic, screens, widgets, themes, terminal loop | nothing below imports it |
