@@ -236,18 +236,17 @@ fn fingers_that_wedge_a_block_and_push_the_arm_up_are_opened_before_a_servo_trip
 
 /// On task 5's board 14 a black block stands 100 mm from the base, where the arm at the
 /// look pose hides it, half under the bottom row's fifth slot. A block put down there comes
-/// down early on it and lands off its place: the task looks again leaning aside, sees the
-/// black block, keeps it in mind though another black block is seen elsewhere, moves it
-/// out of the way and fills the slot (it used to put block after block on it, then give
-/// up).
+/// down on it and is not seen at its place: the task looks again leaning aside, sees the
+/// black block, moves it out of the way and fills the slot (at the last stop's course of
+/// this board, block after block was put down on it until the task gave up).
 #[test]
-fn a_block_that_comes_down_early_on_an_unseen_one_makes_the_task_look_leaning_and_clear_it() {
+fn a_block_the_arm_hides_under_a_slot_is_found_leaning_aside_and_cleared() {
     let run = HeadlessRun::fault_free(TaskId::Pyramid, 14, 45.0);
     let mut log = Vec::new();
     let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
     let early = log
         .iter()
-        .position(|t| t.contains("came down early on something: looking again"))
+        .position(|t| t.contains("not seen at its place: looking again"))
         .unwrap_or_else(|| panic!("{log:#?}"));
     let cleared = log[early..]
         .iter()

@@ -720,21 +720,18 @@ impl TaskRun {
                         };
                         let verdict = self.check_release(&fresh);
                         // Not seen at or near its place at all: the arm at the look pose may
-                        // hide it (beside the base). Or it came down early on something and is
-                        // off: what it stands on may be hidden the same way. Look again
-                        // leaning aside before placing it again.
+                        // hide it (beside the base). Look again leaning aside before placing
+                        // it again.
                         if verdict.is_err()
                             && self.extra_looks < LEANING_LOOKS_DEG.len()
                             && let Some(plan) = &self.plan
-                            && (self.released_short || !seen_near_place(&fresh, plan))
+                            && !seen_near_place(&fresh, plan)
                         {
-                            let what = if self.released_short {
-                                "came down early on something"
-                            } else {
-                                "is not seen at its place"
-                            };
-                            let why =
-                                format!("the {:?} block {what}", plan.mv.pick.color).to_lowercase();
+                            let why = format!(
+                                "the {:?} block is not seen at its place",
+                                plan.mv.pick.color
+                            )
+                            .to_lowercase();
                             self.look_leaning(now, fresh, State::CheckRelease, &why);
                             return Ok(());
                         }
