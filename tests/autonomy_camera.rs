@@ -257,16 +257,16 @@ fn a_block_the_arm_hides_under_a_slot_is_found_leaning_aside_and_cleared() {
     let run = HeadlessRun::fault_free(TaskId::Pyramid, 14, 45.0);
     let mut log = Vec::new();
     let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
-    let early = log
+    let leaning = log
         .iter()
         .position(|t| t.contains("not seen at its place: looking again"))
         .unwrap_or_else(|| panic!("{log:#?}"));
-    let cleared = log[early..]
+    let cleared = log[leaning..]
         .iter()
         .position(|t| t.contains("move black out of the way"))
         .unwrap_or_else(|| panic!("{log:#?}"));
     assert!(
-        log[early + cleared..]
+        log[leaning + cleared..]
             .iter()
             .any(|t| t.contains("placed") && t.contains("check release -> plan")),
         "{log:#?}"

@@ -155,7 +155,7 @@ impl Structure {
         // its gaps bounded, too far): earlier in build order, or in a structure filled in
         // any order, any filled one.
         let pull = level == 1 && self.bottom_max_gap_mm.is_some();
-        let close: Vec<Filled> = self
+        let misspaced: Vec<Filled> = self
             .row_neighbours_before(i)
             .filter_map(|j| self.filled[j].map(|f| (j, f)))
             .filter(|&(j, f)| {
@@ -163,9 +163,9 @@ impl Structure {
             })
             .map(|(_, f)| f)
             .collect();
-        if self.any_order && close.len() >= 2 {
+        if self.any_order && misspaced.len() >= 2 {
             // Between two (a line's slot whose both neighbours are down): their middle.
-            let (a, b) = (close[0], close[1]);
+            let (a, b) = (misspaced[0], misspaced[1]);
             let (mx, my) = ((a.x_mm + b.x_mm) / 2.0, (a.y_mm + b.y_mm) / 2.0);
             let d = (mx - x).hypot(my - y);
             let k = if d > MAX_GAP_SHIFT_MM {
@@ -175,7 +175,7 @@ impl Structure {
             };
             return (x + (mx - x) * k, y + (my - y) * k);
         }
-        for f in close {
+        for f in misspaced {
             let d = (x - f.x_mm).hypot(y - f.y_mm);
             if d > 1e-6 {
                 // Negative: towards a neighbour too far.
