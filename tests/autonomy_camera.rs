@@ -216,26 +216,15 @@ fn a_block_on_a_row_that_reaches_the_arm_is_seen() {
     }
 }
 
-/// On task 3's board 13, with 1 % of the servos' reply bytes corrupted and a noisier
-/// camera, a descent to the pink block is stopped 26 mm high by a block beside it; the
-/// fingers, closing there, wedge the block's top edge and push the arm up. They are opened
-/// again before the servos, held against it, trip their overload alarm (a tenth of a
-/// second). (Until this stop, task 5's board 8 showed it; that run now takes another way.)
+/// On task 5's board 29, at 34.8 s, a descent is stopped high by a block beside the one
+/// it goes for; the fingers, closing there, wedge the block's top edge and push the arm up.
+/// They are opened again before the servos, held against it, trip their overload alarm (a
+/// tenth of a second; without the check the elbow trips at 35.0 s). (Until this stop, task
+/// 3's board 13 with bus faults showed it; since moves cruise at their peak speed that run
+/// takes another way.)
 #[test]
 fn fingers_that_wedge_a_block_and_push_the_arm_up_are_opened_before_a_servo_trips() {
-    use armlab::sim::bus::{FaultConfig, SimFaults};
-    let run = HeadlessRun {
-        faults: SimFaults {
-            bytes: FaultConfig {
-                corrupt_rate: 0.01,
-                drop_rate: 0.0,
-                seed: 1,
-            },
-            ..SimFaults::default()
-        },
-        extra_camera_noise: 4.0,
-        ..HeadlessRun::fault_free(TaskId::LineUp, 13, 12.0)
-    };
+    let run = HeadlessRun::fault_free(TaskId::Pyramid, 29, 36.0);
     let mut log = Vec::new();
     let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
     assert!(

@@ -1,15 +1,14 @@
 //! Motions the state machine streams to the arm one setpoint per control tick: smooth
-//! joint-space moves (quintic, every joint arriving at once) for getting around, and straight
+//! joint-space moves (every joint arriving at once) for getting around, and straight
 //! Cartesian lines at a fixed tool pitch and roll (solved by the IK every tick) for the
 //! vertical descents and lifts near blocks, where a joint-space arc could sweep the gripper
-//! into a neighbour.
+//! into a neighbour. Both are timed by one ease: a speed that rises and falls along half
+//! cosines with a cruise at the peak in between.
 
-use crate::kinematics::{
-    Elbow, IkError, JOINT_COUNT, Joint, JointTrajectory, JointVector, Kinematics, Profile, Target,
-};
+use crate::kinematics::{Elbow, IkError, JOINT_COUNT, Joint, JointVector, Kinematics, Target};
 use nalgebra::Vector3;
 
-/// A straight tip path at constant pitch and roll, timed by a quintic ease (rest to rest).
+/// A straight tip path at constant pitch and roll, timed by [`ease`] (rest to rest).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LineMotion {
     /// Start of the tip, mm.
@@ -26,11 +25,22 @@ pub struct LineMotion {
     pub duration_s: f64,
 }
 
+/// A straight joint-space move, every joint along its share of [`ease`] (rest to rest).
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointMotion {
+    /// Start, radians.
+    pub from_rad: JointVector,
+    /// End, radians.
+    pub to_rad: JointVector,
+    /// Duration, seconds.
+    pub duration_s: f64,
+}
+
 /// One motion.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Motion {
     /// A joint-space move.
-    Joint(JointTrajectory),
+    Joint(JointMotion),
     /// A straight tip line.
     Line(LineMotion),
 }
@@ -44,12 +54,38 @@ pub struct Setpoint {
     pub velocity_rad_s: JointVector,
 }
 
-/// Quintic rest-to-rest ease from 0 to 1 over `[0, 1]`: position and derivative.
-fn ease(u: f64) -> (f64, f64) {
+/// Fraction of a move spent speeding up, and as much slowing down at the end. The speed
+/// follows a half cosine up and down, so the acceleration has no jumps, and the middle 40 %
+/// runs at the peak. The quintic it replaces spent most of a move below its peak (1.875
+/// times the mean speed at the peak, against 1.43 here): at the same speed limits every move
+/// took a third longer, and a task's time is mostly moves.
+pub const RAMP_FRACTION: f64 = 0.3;
+
+/// Peak speed of [`ease`] over its mean speed.
+pub const PEAK_OVER_MEAN: f64 = 1.0 / (1.0 - RAMP_FRACTION);
+
+/// Rest-to-rest ease from 0 to 1 over `u` in `[0, 1]`: position and its derivative.
+pub fn ease(u: f64) -> (f64, f64) {
+    use std::f64::consts::PI;
     let u = u.clamp(0.0, 1.0);
-    let s = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
-    let ds = 30.0 * u * u * (1.0 - u) * (1.0 - u);
-    (s, ds)
+    let r = RAMP_FRACTION;
+    let peak = PEAK_OVER_MEAN;
+    // The speeding-up part: speed peak * (1 - cos(pi u / r)) / 2, and its integral.
+    let ramp = |u: f64| {
+        let a = PI * u / r;
+        (
+            peak / 2.0 * (u - a.sin() * r / PI),
+            peak / 2.0 * (1.0 - a.cos()),
+        )
+    };
+    if u < r {
+        ramp(u)
+    } else if u > 1.0 - r {
+        let (s, ds) = ramp(1.0 - u);
+        (1.0 - s, ds)
+    } else {
+        (peak * (r / 2.0 + u - r), peak)
+    }
 }
 
 impl LineMotion {
@@ -86,11 +122,13 @@ impl Motion {
     /// The setpoint `t_s` seconds into the motion (holding the end after it).
     pub fn sample(&self, kin: &Kinematics, t_s: f64) -> Result<Setpoint, IkError> {
         match self {
-            Motion::Joint(t) => {
-                let s = t.sample(t_s);
+            Motion::Joint(j) => {
+                let d = j.duration_s.max(1e-6);
+                let (s, ds) = ease(t_s / d);
+                let step = |i: usize| j.to_rad[i] - j.from_rad[i];
                 Ok(Setpoint {
-                    position_rad: s.position_rad,
-                    velocity_rad_s: s.velocity_rad_s,
+                    position_rad: std::array::from_fn(|i| j.from_rad[i] + step(i) * s),
+                    velocity_rad_s: std::array::from_fn(|i| step(i) * ds / d),
                 })
             }
             Motion::Line(l) => {
@@ -117,6 +155,9 @@ impl Motion {
     }
 }
 
+/// Shortest motion, seconds (a few control ticks).
+const MIN_MOVE_S: f64 = 0.05;
+
 /// A joint move from `from` to `to` at `speed_scale` of each servo's no-load speed.
 pub fn joint_move(
     from: &JointVector,
@@ -124,14 +165,18 @@ pub fn joint_move(
     max_speed_rad_s: &JointVector,
     speed_scale: f64,
 ) -> Motion {
-    let speeds = max_speed_rad_s.map(|v| v * speed_scale);
-    Motion::Joint(JointTrajectory::rest_to_rest(
-        Profile::Quintic,
-        from,
-        to,
-        &speeds,
-        0.05,
-    ))
+    // The slowest joint sets the time; none goes faster than its share of the limit.
+    let duration_s = (0..JOINT_COUNT)
+        .map(|i| {
+            let v = (max_speed_rad_s[i] * speed_scale).max(1e-9);
+            PEAK_OVER_MEAN * (to[i] - from[i]).abs() / v
+        })
+        .fold(MIN_MOVE_S, f64::max);
+    Motion::Joint(JointMotion {
+        from_rad: *from,
+        to_rad: *to,
+        duration_s,
+    })
 }
 
 /// A straight line of the tip from `from_mm` to `to_mm` at a fixed pitch, timed so that no
@@ -158,9 +203,8 @@ pub fn line_move(
         duration_s: 1.0,
     };
     line.check(kin)?;
-    // The quintic ease peaks at 1.875 times the mean speed.
     let len = (to_mm - from_mm).norm();
-    let mut duration = (1.875 * len / max_tip_mm_s.max(1.0)).max(0.05);
+    let mut duration = (PEAK_OVER_MEAN * len / max_tip_mm_s.max(1.0)).max(MIN_MOVE_S);
     // Joint speeds: sample the line and make sure none goes too fast.
     let n = 20;
     let qs: Vec<JointVector> = (0..=n)
@@ -174,8 +218,9 @@ pub fn line_move(
             .windows(2)
             .map(|w| (w[1][i] - w[0][i]).abs())
             .fold(0.0, f64::max);
-        // Peak joint speed ~ 1.875 x (largest local rate) x n / duration.
-        let need = 1.875 * max_step * n as f64 / (max_speed_rad_s[i] * speed_scale).max(1e-6);
+        // Peak joint speed ~ PEAK_OVER_MEAN x (largest local rate) x n / duration.
+        let need =
+            PEAK_OVER_MEAN * max_step * n as f64 / (max_speed_rad_s[i] * speed_scale).max(1e-6);
         duration = duration.max(need);
     }
     line.duration_s = duration;
@@ -206,7 +251,7 @@ mod tests {
         )
         .unwrap();
         let d = m.duration_s();
-        assert!(d >= 1.875 * 40.0 / 200.0 - 1e-9);
+        assert!(d >= PEAK_OVER_MEAN * 40.0 / 200.0 - 1e-9);
         for k in 0..=50 {
             let s = m.sample(&kin, d * k as f64 / 50.0).unwrap();
             let p = kin.forward(&s.position_rad);
@@ -219,6 +264,68 @@ mod tests {
         let end = m.sample(&kin, d).unwrap();
         assert!(end.velocity_rad_s.iter().all(|v| v.abs() < 1e-6));
         assert!((kin.forward(&end.position_rad).z_mm - 20.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_ease_starts_and_ends_at_rest_climbs_smoothly_and_cruises_at_its_peak() {
+        assert_eq!(ease(0.0), (0.0, 0.0));
+        let (end, end_speed) = ease(1.0);
+        assert!((end - 1.0).abs() < 1e-12 && end_speed.abs() < 1e-12);
+        let n = 1000;
+        let mut last = ease(0.0);
+        for k in 1..=n {
+            let u = k as f64 / n as f64;
+            let (s, ds) = ease(u);
+            // Never backwards, never past the peak, and the speed is the position's slope
+            // with no jumps (the acceleration stays finite).
+            assert!(
+                s >= last.0 && (0.0..=PEAK_OVER_MEAN + 1e-12).contains(&ds),
+                "{u}"
+            );
+            let slope = (s - last.0) * n as f64;
+            assert!(
+                (slope - (ds + last.1) / 2.0).abs() < 1e-3,
+                "{u}: {slope} {ds}"
+            );
+            assert!((ds - last.1).abs() < 0.02, "a jump in speed at {u}");
+            last = (s, ds);
+        }
+        // The middle of a move runs at the peak: that is what makes it quicker than a
+        // quintic (peak 1.875 times the mean).
+        assert!((ease(0.5).1 - PEAK_OVER_MEAN).abs() < 1e-12);
+        const { assert!(PEAK_OVER_MEAN < 1.5) };
+    }
+
+    #[test]
+    fn a_joint_move_keeps_every_joint_under_its_limit_and_arrives_together() {
+        let cfg = ArmConfig::builtin();
+        let kin = cfg.kinematics();
+        let limit = cfg.max_speed_rad_s();
+        let from = [0.0, 0.2, -0.5, -0.8, 0.0, 0.0];
+        let to = [1.2, -0.3, -1.1, -0.2, 0.6, 0.4];
+        let m = joint_move(&from, &to, &limit, 0.5);
+        let d = m.duration_s();
+        let mut fastest = [0.0f64; JOINT_COUNT];
+        for k in 0..=400 {
+            let sp = m.sample(&kin, d * k as f64 / 400.0).unwrap();
+            for i in 0..JOINT_COUNT {
+                assert!(
+                    sp.velocity_rad_s[i].abs() <= limit[i] * 0.5 + 1e-9,
+                    "joint {i}"
+                );
+                fastest[i] = fastest[i].max(sp.velocity_rad_s[i].abs() / (limit[i] * 0.5));
+            }
+        }
+        // The slowest joint sets the time and reaches its limit.
+        assert!(
+            fastest.iter().any(|f| (f - 1.0).abs() < 1e-3),
+            "{fastest:?}"
+        );
+        let end = m.sample(&kin, d).unwrap();
+        assert!((0..JOINT_COUNT).all(|i| (end.position_rad[i] - to[i]).abs() < 1e-12));
+        assert!(end.velocity_rad_s.iter().all(|v| v.abs() < 1e-9));
+        let start = m.sample(&kin, 0.0).unwrap();
+        assert_eq!(start.position_rad, from);
     }
 
     #[test]

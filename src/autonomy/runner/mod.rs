@@ -194,8 +194,16 @@ fn place_name(b: &SeenBlock) -> String {
     format!("the place for the {:?} block", b.color).to_lowercase()
 }
 
-/// Settling tolerance at the end of a motion, radians (a little over one AX-12A tick).
-const SETTLE_RAD: f64 = 0.006;
+/// Settling tolerance at the end of a motion, in ticks of each joint's servo (a servo may
+/// rest a tick from its goal), and never under [`SETTLE_MIN_RAD`].
+const SETTLE_TICKS: f64 = 1.2;
+/// Tightest settling tolerance, radians: an MX-28 joint settles to 3 mrad (under a
+/// millimetre at the tip), where a tick and a bit of an AX-12A is 6 mrad.
+const SETTLE_MIN_RAD: f64 = 0.003;
+/// A joint slower than this has stopped, rad/s (about four units of the servos' present
+/// speed): the fingers open on a block only once the arm has stopped, since one still
+/// catching up with its last setpoint swings the block off its place as it lets go.
+const STILL_RAD_S: f64 = 0.05;
 /// How far from the yaw its place wants a block may land, radians (12 deg: the line's
 /// turned end blocks keep their gaps within the referee's 10 mm).
 const MAX_LANDING_YAW_ERR_RAD: f64 = 12.0 * std::f64::consts::PI / 180.0;
@@ -211,6 +219,8 @@ pub struct TaskRun {
     cfg: AutonomyConfig,
     planner: Planner,
     max_speed: JointVector,
+    /// How close to its target each joint must come at the end of a motion, radians.
+    settle_rad: JointVector,
     grip_open_rad: f64,
     grip_closed_rad: f64,
     look_rad: JointVector,
@@ -276,6 +286,10 @@ impl TaskRun {
                 finger_past_tip_mm,
             },
             max_speed: arm.max_speed_rad_s(),
+            settle_rad: std::array::from_fn(|i| {
+                let tick = arm.joint(Joint::ALL[i]).servo.spec().rad_per_tick();
+                (tick * SETTLE_TICKS).max(SETTLE_MIN_RAD)
+            }),
             grip_open_rad,
             grip_closed_rad: arm.gripper.closed_deg.to_radians(),
             look_rad: look,
@@ -419,12 +433,15 @@ impl TaskRun {
             return Ok(false);
         }
         let present = t.present_rad();
-        let settled = Joint::ARM
-            .iter()
-            .chain(std::iter::once(&Joint::Roll))
-            .all(|j| (present[j.index()] - target[j.index()]).abs() < SETTLE_RAD);
-        if settled || dt > m.duration_s() + SETTLE_TIMEOUT_S {
-            if !settled {
+        let moving = || Joint::ARM.iter().chain(std::iter::once(&Joint::Roll));
+        let arrived = moving()
+            .all(|j| (present[j.index()] - target[j.index()]).abs() < self.settle_rad[j.index()]);
+        let still = moving().all(|j| t.joints[j.index()].speed_rad_s.abs() < STILL_RAD_S);
+        let timed_out = dt > m.duration_s() + SETTLE_TIMEOUT_S;
+        // A servo that reports a little speed while holding still against gravity would
+        // never count as stopped: at the timeout, having arrived is enough.
+        if (arrived && still) || timed_out {
+            if !arrived {
                 let worst = Joint::ARM
                     .iter()
                     .max_by(|a, b| {
@@ -1262,6 +1279,82 @@ mod tests {
             AutonomyConfig::builtin(),
             15.0,
         )
+    }
+
+    /// The simulated arm's telemetry at rest at its home pose.
+    fn telemetry_at_rest() -> ArmTelemetry {
+        use crate::arm::{Controller, ControllerConfig, EstopHandle};
+        use crate::clock::{Clock, ManualClock};
+        use crate::sim::{SimArm, SimWorld};
+        use std::sync::{Arc, Mutex};
+        let cfg = ArmConfig::builtin();
+        let clock = ManualClock::new();
+        let world = Arc::new(Mutex::new(SimWorld::new(&cfg)));
+        let hw = SimArm::new(world, Arc::new(clock.clone()));
+        let mut ctl = Controller::new(hw, ControllerConfig::from_arm(&cfg), EstopHandle::new());
+        let mut t = None;
+        for _ in 0..20 {
+            clock.advance(0.01);
+            t = Some(ctl.tick(clock.now_s(), []));
+        }
+        t.unwrap()
+    }
+
+    #[test]
+    fn a_motion_ends_only_once_the_arm_has_stopped_where_it_was_sent() {
+        let mut run = pyramid_run();
+        let t = telemetry_at_rest();
+        let here = t.present_rad();
+        let mut there = here;
+        there[Joint::Base.index()] += 0.3;
+        let m = joint_move(&here, &there, &run.max_speed, 1.0);
+        let end_s = m.duration_s();
+        run.start_motions(0.0, vec![m]);
+        let mut out = TickOut::default();
+        let at = |mut t: ArmTelemetry, base_rad: f64, speed_rad_s: f64| {
+            t.joints[Joint::Base.index()].position_rad = base_rad;
+            t.joints[Joint::Base.index()].speed_rad_s = speed_rad_s;
+            t
+        };
+        let target = there[Joint::Base.index()];
+        // Half a degree short: not there yet.
+        let short = at(t.clone(), target - 0.009, 0.0);
+        assert!(!run.run_motion(end_s + 0.01, &short, &mut out).unwrap());
+        // There, but still swinging at a fifth of a radian a second: a block let go now
+        // would be carried off its place.
+        let swinging = at(t.clone(), target, 0.2);
+        assert!(!run.run_motion(end_s + 0.02, &swinging, &mut out).unwrap());
+        let stopped = at(t.clone(), target, 0.0);
+        assert!(run.run_motion(end_s + 0.03, &stopped, &mut out).unwrap());
+    }
+
+    #[test]
+    fn a_joint_that_never_reads_still_ends_its_motion_at_the_timeout_once_there() {
+        let mut run = pyramid_run();
+        let t = telemetry_at_rest();
+        let here = t.present_rad();
+        let mut there = here;
+        there[Joint::Base.index()] += 0.3;
+        let m = joint_move(&here, &there, &run.max_speed, 1.0);
+        let end_s = m.duration_s();
+        run.start_motions(0.0, vec![m]);
+        let mut out = TickOut::default();
+        let mut jitter = t.clone();
+        jitter.joints[Joint::Base.index()].position_rad = there[Joint::Base.index()];
+        jitter.joints[Joint::Base.index()].speed_rad_s = 0.1;
+        assert!(!run.run_motion(end_s + 0.5, &jitter, &mut out).unwrap());
+        assert!(
+            run.run_motion(end_s + SETTLE_TIMEOUT_S + 0.01, &jitter, &mut out)
+                .unwrap()
+        );
+        // One that never arrives is an error that names it.
+        let mut run = pyramid_run();
+        let m = joint_move(&here, &there, &run.max_speed, 1.0);
+        run.start_motions(0.0, vec![m]);
+        let e = run
+            .run_motion(end_s + SETTLE_TIMEOUT_S + 0.01, &t, &mut out)
+            .unwrap_err();
+        assert!(e.contains("base did not reach its target"), "{e}");
     }
 
     /// A place of a radial wall along +x, `along_mm` out, on level `level`.
