@@ -147,8 +147,10 @@ const LIFT_PITCH_CHANGES_DEG: [f64; 7] = [0.0, 10.0, -10.0, 20.0, -20.0, 30.0, -
 
 /// At most this many moves are planned in one planning step (the block first chosen, the
 /// others that would do, relays and blocks moved aside, each a full pitch search): past
-/// that, the way counts as blocked, so that a crowded board does not stall the run.
-const PLANS_PER_STEP: u32 = 400;
+/// that, the way counts as blocked, so that a crowded board does not stall the run. Over
+/// tasks 3-5's 20 boards each, a step that found its move needed 132 plans at most (task 3;
+/// 60 in task 5); a step that finds none takes about 7 ms a plan on this machine.
+const PLANS_PER_STEP: u32 = 200;
 
 /// How far above its centre a block may be taken, mm, tried in this order: near the base the
 /// arm cannot bring the tip down to a block's centre, and takes it higher (the fingers still
@@ -905,6 +907,8 @@ impl TaskRun {
                 let held = g.load_frac.abs() >= self.cfg.grasp.min_load
                     && short_of_closed >= self.cfg.grasp.closed_margin_deg;
                 if held {
+                    // Another block of its colour starts with all its attempts.
+                    self.attempts_on_block = 0;
                     self.go(
                         State::Lift,
                         now,
@@ -1270,6 +1274,7 @@ mod tests {
     use super::*;
     use crate::autonomy::tasks::logic_for;
     use crate::sim::TaskId;
+    use std::f64::consts::FRAC_PI_2;
 
     fn pyramid_run() -> TaskRun {
         let logic = logic_for(TaskId::Pyramid).unwrap();
@@ -1367,6 +1372,51 @@ mod tests {
             yaw_must_match: true,
             pitches_deg: (20..=70).rev().step_by(5).collect(),
         }
+    }
+
+    #[test]
+    fn a_grasp_that_failed_is_tried_next_across_the_other_faces_and_the_third_failure_ends_the_task()
+     {
+        let mut run = pyramid_run();
+        let pick = SeenBlock::exact(BlockColor::Red, 120.0, 40.0, 1, 0.3);
+        run.percept = Some(Percept {
+            time_s: 0.0,
+            blocks: vec![pick],
+        });
+        let mv = Move {
+            pick,
+            place: super::super::tasks::PlaceTarget {
+                x_mm: 120.0,
+                y_mm: -40.0,
+                support_z_mm: 0.0,
+                yaw_rad: None,
+                yaw_must_match: false,
+                pitches_deg: vec![90],
+            },
+            purpose: "red aside".into(),
+        };
+        let roll_of = |run: &TaskRun| {
+            let plan = run.plan_move(&mv).unwrap();
+            assert!(
+                (plan.pick.at.pitch_rad - FRAC_PI_2).abs() < 1e-6,
+                "{:?}",
+                plan.pick.at
+            );
+            plan.pick.at.roll_rad
+        };
+        let first = roll_of(&run);
+        run.plan = Some(run.plan_move(&mv).unwrap());
+        run.failed_grasp(0.0, "nothing between the fingers".into());
+        let second = roll_of(&run);
+        assert!(
+            ((second - first).abs() - FRAC_PI_2).abs() < 1e-6,
+            "{first} then {second}"
+        );
+        // The third goes back to the first way, and its failure ends the task.
+        run.failed_grasp(0.0, "nothing between the fingers".into());
+        assert!((roll_of(&run) - first).abs() < 1e-6);
+        run.failed_grasp(0.0, "nothing between the fingers".into());
+        assert_eq!(run.state, State::Aborted);
     }
 
     #[test]

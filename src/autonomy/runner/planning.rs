@@ -71,6 +71,10 @@ impl TaskRun {
             d < BLOCK_MM * 0.6
                 || (d < BLOCK_MM && s.top_z_mm <= p.support_z_mm + SUPPORT_TOP_SLACK_MM)
         };
+        // A grasp that failed is tried next across the block's other two faces first (when
+        // pointing down): the fingers may have come down on a block beside it that the looks
+        // did not place right, and the same grasp would fail the same way.
+        let other_faces = self.attempts_on_block % 2 == 1;
         // A cube held at one pitch lands upright only at that pitch or a quarter turn from it:
         // for each place pitch (preferred first, then the pitch search), a pick at a matching
         // pitch.
@@ -94,7 +98,7 @@ impl TaskRun {
                     false,
                     &heights,
                     &|pitch| planner.pick_approach_min_mm(pitch),
-                    &|q| planner.roll_for_yaw(q, face_yaw),
+                    &|q| planner.roll_for_yaw_across(q, face_yaw, other_faces),
                     &|q| {
                         let lifted = |s: &SeenBlock| is_same_block(s, &b);
                         // At the grasp itself, the fingers must also be able to close there.
