@@ -149,8 +149,9 @@ const LIFT_PITCH_CHANGES_DEG: [f64; 7] = [0.0, 10.0, -10.0, 20.0, -20.0, 30.0, -
 /// others that would do, relays and blocks moved aside, each a full pitch search): past
 /// that, the way counts as blocked, so that a crowded board does not stall the run. Over
 /// tasks 3-5's 20 boards each, a step that found its move needed 132 plans at most (task 3;
-/// 60 in task 5); a step that finds none takes about 7 ms a plan on this machine.
-const PLANS_PER_STEP: u32 = 200;
+/// 60 in task 5, 58 in task 4); a step that finds none takes about 7 ms a plan on this
+/// machine, a second at this cap, which keeps a headless run over 20 times real time.
+const PLANS_PER_STEP: u32 = 150;
 
 /// How far above its centre a block may be taken, mm, tried in this order: near the base the
 /// arm cannot bring the tip down to a block's centre, and takes it higher (the fingers still
