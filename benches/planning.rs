@@ -1,10 +1,12 @@
 #![allow(clippy::unwrap_used)]
 //! The planner's innermost work: is the arm at one pose clear of the blocks seen, and is a
 //! whole joint move (51 sampled poses) clear. Every grasp and release plan runs thousands of
-//! these, so they set how fast a headless task runs.
+//! these, so they set how fast a headless task runs. And a whole pick search that finds
+//! every way blocked: a planning step at a dead end runs a hundred of those.
 
 use armlab::autonomy::clearance::{Holding, motion_is_clear, pose_is_clear};
 use armlab::autonomy::motion::joint_move;
+use armlab::autonomy::planner::Planner;
 use armlab::autonomy::{Percept, SeenBlock};
 use armlab::config::ArmConfig;
 use armlab::kinematics::{Elbow, Target};
@@ -67,5 +69,56 @@ fn clearance(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, clearance);
+/// A block with a three-high stack touching it on one side and a block on the other: no
+/// pitch, roll or approach height gets the fingers down to it.
+fn blocked_pick(c: &mut Criterion) {
+    let arm = ArmConfig::builtin();
+    let planner = Planner {
+        kin: arm.kinematics(),
+        finger_past_tip_mm: 15.0,
+    };
+    let at = |color: BlockColor, x_mm: f64, y_mm: f64, level: u8| SeenBlock {
+        color,
+        x_mm,
+        y_mm,
+        top_z_mm: 38.0 * f64::from(level),
+        yaw_rad: 0.0,
+        level,
+        confidence: 1.0,
+    };
+    let target = at(BlockColor::Red, 200.0, 0.0, 1);
+    let mut blocks = vec![target];
+    for level in 1..=3 {
+        blocks.push(at(BlockColor::Blue, 200.0, 39.0, level));
+        blocks.push(at(BlockColor::Green, 200.0, -39.0, level));
+        blocks.push(at(BlockColor::Pink, 161.0, 0.0, level));
+        blocks.push(at(BlockColor::Black, 239.0, 0.0, level));
+    }
+    let p = Percept {
+        time_s: 0.0,
+        blocks,
+    };
+    let heights: Vec<f64> = (1..=11).rev().map(|k| f64::from(k) * 10.0).collect();
+    let tip = nalgebra::Vector3::new(200.0, 0.0, 19.0);
+    let lifted = |s: &SeenBlock| s.color == BlockColor::Red;
+    let search = || {
+        planner.access(
+            "the red block",
+            tip,
+            &[90],
+            true,
+            &heights,
+            &|pitch| planner.pick_approach_min_mm(pitch),
+            &|q| planner.roll_for_yaw(q, 0.0),
+            &|q| pose_is_clear(&planner.kin, q, &p, 15.0, Holding::Nothing, &lifted),
+            &[0.0; 6],
+        )
+    };
+    assert!(search().is_err(), "the bench's pick must be blocked");
+    c.bench_function("planning/blocked_pick_search", |b| {
+        b.iter(|| black_box(search()))
+    });
+}
+
+criterion_group!(benches, clearance, blocked_pick);
 criterion_main!(benches);

@@ -7,6 +7,7 @@ use super::scene::BLOCK_MM;
 use crate::kinematics::ik::{pitch_search_order, wrap_angle};
 use crate::kinematics::{Elbow, IkError, Joint, JointVector, Kinematics, Target};
 use nalgebra::Vector3;
+use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
 /// Where the tool tip is and how the tool is turned.
@@ -18,6 +19,13 @@ pub struct ToolPose {
     pub pitch_rad: f64,
     /// Gripper roll, radians.
     pub roll_rad: f64,
+}
+
+/// One point of an approach's vertical line: its joints (or why it cannot be reached) and,
+/// once asked, whether the arm there stays off the blocks.
+struct LinePoint {
+    joints: Result<JointVector, IkError>,
+    clear: Option<bool>,
 }
 
 /// A vertical access to a point: the pose above it and the pose at it (same pitch and roll).
@@ -222,17 +230,34 @@ impl Planner {
                 }
             }
             for (at_rad, roll) in rolls {
+                // The heights' vertical lines share their points (every 5 mm up from the
+                // tip): each point is solved and checked once, not once per height.
+                let mut seen_at: HashMap<i64, LinePoint> = HashMap::new();
                 for &h in heights_mm.iter().filter(|&&h| h >= min_height(pitch)) {
                     let above = tip + Vector3::new(0.0, 0.0, h);
                     // The whole vertical stretch must be reachable at this pitch and roll.
                     let n = (h / 5.0).ceil().max(1.0) as usize;
                     let mut blocked = false;
                     let line = (0..=n).try_for_each(|k| {
-                        let p = tip + Vector3::new(0.0, 0.0, h * k as f64 / n as f64);
-                        let (q, _) = self.solve_at(p, pitch, &|_| roll, &at_rad)?;
-                        self.keeps_off_limits(&q, pitch)?;
+                        let up_mm = h * k as f64 / n as f64;
+                        let point = seen_at
+                            .entry((up_mm * 1000.0).round() as i64)
+                            .or_insert_with(|| LinePoint {
+                                joints: self
+                                    .solve_at(
+                                        tip + Vector3::new(0.0, 0.0, up_mm),
+                                        pitch,
+                                        &|_| roll,
+                                        &at_rad,
+                                    )
+                                    .and_then(|(q, _)| {
+                                        self.keeps_off_limits(&q, pitch).map(|()| q)
+                                    }),
+                                clear: None,
+                            });
+                        let q = point.joints.clone()?;
                         // Every few samples: does the arm stay off the other blocks?
-                        if k % 3 == 0 && !clear(&q) {
+                        if k % 3 == 0 && !*point.clear.get_or_insert_with(|| clear(&q)) {
                             blocked = true;
                         }
                         Ok(())
