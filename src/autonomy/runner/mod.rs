@@ -1421,6 +1421,46 @@ mod tests {
     }
 
     #[test]
+    fn a_block_held_gives_the_next_block_of_its_colour_all_its_attempts() {
+        let mut run = pyramid_run();
+        let pick = SeenBlock::exact(BlockColor::Red, 120.0, 40.0, 1, 0.3);
+        run.percept = Some(Percept {
+            time_s: 0.0,
+            blocks: vec![pick],
+        });
+        let mv = Move {
+            pick,
+            place: super::super::tasks::PlaceTarget {
+                x_mm: 120.0,
+                y_mm: -40.0,
+                support_z_mm: 0.0,
+                yaw_rad: None,
+                yaw_must_match: false,
+                pitches_deg: vec![90],
+            },
+            purpose: "red aside".into(),
+        };
+        run.plan = Some(run.plan_move(&mv).unwrap());
+        run.failed_grasp(0.0, "nothing between the fingers".into());
+        run.failed_grasp(0.0, "nothing between the fingers".into());
+        // The third try holds it: the fingers stopped short of closed by a block, with load.
+        let mut t = telemetry_at_rest();
+        let grip = &mut t.joints[Joint::Grip.index()];
+        grip.position_rad = run.grip_closed_rad - 0.3;
+        grip.load_frac = 0.72;
+        run.state = State::CheckGrasp;
+        let mut out = TickOut::default();
+        run.advance(1.0, &t, None, None, &mut out).unwrap();
+        assert_eq!(run.state, State::Lift);
+        // Two failures on the next red block do not end the task, a third does.
+        run.failed_grasp(2.0, "nothing between the fingers".into());
+        run.failed_grasp(2.0, "nothing between the fingers".into());
+        assert_ne!(run.state, State::Aborted);
+        run.failed_grasp(2.0, "nothing between the fingers".into());
+        assert_eq!(run.state, State::Aborted);
+    }
+
+    #[test]
     fn a_wall_block_goes_down_on_supports_seen_a_few_millimetres_off_their_place() {
         // Level 6 of a wall 185 mm out: its supports stand 20 mm to either side; each is
         // seen 3 mm farther off and 8 mm across (a look at touching blocks is that far off).
