@@ -315,37 +315,33 @@ impl Planner {
     /// The roll that turns the fingers across faces of yaw `face_yaw_rad` (mod 90 deg) when
     /// pointing down; 0 at other pitches (the fingers then close horizontally only at roll 0).
     pub fn roll_for_yaw(&self, q_at_roll0: &JointVector, face_yaw_rad: f64) -> f64 {
-        if !self.points_down(q_at_roll0) {
-            return 0.0;
-        }
-        let c0 = closing_yaw(&self.kin, q_at_roll0);
-        let mut q1 = *q_at_roll0;
-        q1[Joint::Roll.index()] = 0.1;
-        let sign = wrap_angle(closing_yaw(&self.kin, &q1) - c0).signum();
-        sign * wrap_quarter(face_yaw_rad - c0)
+        self.roll_for_yaw_across(q_at_roll0, face_yaw_rad, false)
     }
 
     /// [`Self::roll_for_yaw`], or with `other_faces` a quarter turn from it: pointing down,
-    /// the fingers then close across the cube's other two faces (tilted, the roll stays).
+    /// the fingers then close across the cube's other two faces (tilted, the roll stays 0).
     pub fn roll_for_yaw_across(
         &self,
         q_at_roll0: &JointVector,
         face_yaw_rad: f64,
         other_faces: bool,
     ) -> f64 {
-        let roll = self.roll_for_yaw(q_at_roll0, face_yaw_rad);
-        if !other_faces || !self.points_down(q_at_roll0) {
+        let pointing_down = (self.kin.forward(q_at_roll0).pitch_rad - FRAC_PI_2).abs() < 1e-6;
+        if !pointing_down {
+            return 0.0;
+        }
+        let c0 = closing_yaw(&self.kin, q_at_roll0);
+        let mut q1 = *q_at_roll0;
+        q1[Joint::Roll.index()] = 0.1;
+        let sign = wrap_angle(closing_yaw(&self.kin, &q1) - c0).signum();
+        let roll = sign * wrap_quarter(face_yaw_rad - c0);
+        if !other_faces {
             roll
         } else if roll > 0.0 {
             roll - FRAC_PI_2
         } else {
             roll + FRAC_PI_2
         }
-    }
-
-    /// Whether the tool points straight down at `q`.
-    fn points_down(&self, q: &JointVector) -> bool {
-        (self.kin.forward(q).pitch_rad - FRAC_PI_2).abs() < 1e-6
     }
 
     /// The shortest approach above a block to be picked up at `pitch_rad`: the open fingers'

@@ -1306,16 +1306,22 @@ mod tests {
         t.unwrap()
     }
 
-    #[test]
-    fn a_motion_ends_only_once_the_arm_has_stopped_where_it_was_sent() {
+    /// A run just started on a turn of the base by 0.3 rad from rest: the telemetry at rest,
+    /// where the joints are sent and when the motion ends, seconds.
+    fn turning_the_base() -> (TaskRun, ArmTelemetry, JointVector, f64) {
         let mut run = pyramid_run();
         let t = telemetry_at_rest();
-        let here = t.present_rad();
-        let mut there = here;
+        let mut there = t.present_rad();
         there[Joint::Base.index()] += 0.3;
-        let m = joint_move(&here, &there, &run.max_speed, 1.0);
+        let m = joint_move(&t.present_rad(), &there, &run.max_speed, 1.0);
         let end_s = m.duration_s();
         run.start_motions(0.0, vec![m]);
+        (run, t, there, end_s)
+    }
+
+    #[test]
+    fn a_motion_ends_only_once_the_arm_has_stopped_where_it_was_sent() {
+        let (mut run, t, there, end_s) = turning_the_base();
         let mut out = TickOut::default();
         let at = |mut t: ArmTelemetry, base_rad: f64, speed_rad_s: f64| {
             t.joints[Joint::Base.index()].position_rad = base_rad;
@@ -1336,14 +1342,7 @@ mod tests {
 
     #[test]
     fn a_joint_that_never_reads_still_ends_its_motion_at_the_timeout_once_there() {
-        let mut run = pyramid_run();
-        let t = telemetry_at_rest();
-        let here = t.present_rad();
-        let mut there = here;
-        there[Joint::Base.index()] += 0.3;
-        let m = joint_move(&here, &there, &run.max_speed, 1.0);
-        let end_s = m.duration_s();
-        run.start_motions(0.0, vec![m]);
+        let (mut run, t, there, end_s) = turning_the_base();
         let mut out = TickOut::default();
         let mut jitter = t.clone();
         jitter.joints[Joint::Base.index()].position_rad = there[Joint::Base.index()];
@@ -1354,9 +1353,7 @@ mod tests {
                 .unwrap()
         );
         // One that never arrives is an error that names it.
-        let mut run = pyramid_run();
-        let m = joint_move(&here, &there, &run.max_speed, 1.0);
-        run.start_motions(0.0, vec![m]);
+        let (mut run, t, _, _) = turning_the_base();
         let e = run
             .run_motion(end_s + SETTLE_TIMEOUT_S + 0.01, &t, &mut out)
             .unwrap_err();
@@ -1375,9 +1372,9 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_grasp_that_failed_is_tried_next_across_the_other_faces_and_the_third_failure_ends_the_task()
-     {
+    /// A run that sees one red block, 126 mm out (picked pointing down), and the move that
+    /// puts it aside.
+    fn red_block_to_move_aside() -> (TaskRun, Move) {
         let mut run = pyramid_run();
         let pick = SeenBlock::exact(BlockColor::Red, 120.0, 40.0, 1, 0.3);
         run.percept = Some(Percept {
@@ -1396,6 +1393,13 @@ mod tests {
             },
             purpose: "red aside".into(),
         };
+        (run, mv)
+    }
+
+    #[test]
+    fn a_grasp_that_failed_is_tried_next_across_the_other_faces_and_the_third_failure_ends_the_task()
+     {
+        let (mut run, mv) = red_block_to_move_aside();
         let roll_of = |run: &TaskRun| {
             let plan = run.plan_move(&mv).unwrap();
             assert!(
@@ -1422,24 +1426,7 @@ mod tests {
 
     #[test]
     fn a_block_held_gives_the_next_block_of_its_colour_all_its_attempts() {
-        let mut run = pyramid_run();
-        let pick = SeenBlock::exact(BlockColor::Red, 120.0, 40.0, 1, 0.3);
-        run.percept = Some(Percept {
-            time_s: 0.0,
-            blocks: vec![pick],
-        });
-        let mv = Move {
-            pick,
-            place: super::super::tasks::PlaceTarget {
-                x_mm: 120.0,
-                y_mm: -40.0,
-                support_z_mm: 0.0,
-                yaw_rad: None,
-                yaw_must_match: false,
-                pitches_deg: vec![90],
-            },
-            purpose: "red aside".into(),
-        };
+        let (mut run, mv) = red_block_to_move_aside();
         run.plan = Some(run.plan_move(&mv).unwrap());
         run.failed_grasp(0.0, "nothing between the fingers".into());
         run.failed_grasp(0.0, "nothing between the fingers".into());
