@@ -37,6 +37,10 @@ const FINGER_BACK_MM: f64 = 35.0;
 const BOARD_MARGIN_MM: f64 = 0.5;
 /// Vertical margin kept above a block's top, mm.
 const HAZARD_MARGIN_MM: f64 = 12.0;
+/// The margin a motion keeps beside blocks under way, mm (see [`motion_is_clear`]).
+const UNDER_WAY_MARGIN_MM: f64 = 4.0;
+/// How near straight above or below either end of a motion the tip needs no margin, mm.
+const END_COLUMN_MM: f64 = 6.0;
 
 /// What the fingers hold, for the clearance tests.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -316,8 +320,9 @@ fn hazard_top_mm(b: &SeenBlock, lifted: &dyn Fn(&SeenBlock) -> bool) -> f64 {
 
 /// Whether a point is clear of a block whose top is (taken to be) at `top_z_mm`: above it
 /// (tested first, being the cheaper and the usual case) or beside it.
-fn clear_of(p: &ArmPoint, foot: &Footprint, top_z_mm: f64) -> bool {
-    p.at.z - p.radius_mm > top_z_mm + HAZARD_MARGIN_MM || foot.clears(&p.at, p.radius_mm)
+fn clear_of(p: &ArmPoint, foot: &Footprint, top_z_mm: f64, side_margin_mm: f64) -> bool {
+    p.at.z - p.radius_mm > top_z_mm + HAZARD_MARGIN_MM
+        || foot.clears(&p.at, p.radius_mm + side_margin_mm)
 }
 
 /// Whether the arm at `q` is clear of every block seen. A block `lifted` accepts (the one
@@ -330,6 +335,19 @@ pub fn pose_is_clear(
     holding: Holding,
     lifted: &dyn Fn(&SeenBlock) -> bool,
 ) -> bool {
+    pose_is_clear_by(kin, q, percept, finger_past_tip_mm, holding, lifted, 0.0)
+}
+
+/// [`pose_is_clear`], beside every block by at least `side_margin_mm` more.
+fn pose_is_clear_by(
+    kin: &Kinematics,
+    q: &JointVector,
+    percept: &Percept,
+    finger_past_tip_mm: f64,
+    holding: Holding,
+    lifted: &dyn Fn(&SeenBlock) -> bool,
+    side_margin_mm: f64,
+) -> bool {
     let pts = arm_points(kin, q, finger_past_tip_mm, holding);
     // Nothing of the arm out on the board may dip into it (the base column stands on it).
     let above_board = pts
@@ -341,9 +359,9 @@ pub fn pose_is_clear(
     let reach = Reach::of(&pts);
     percept.blocks.iter().all(|b| {
         let top = hazard_top_mm(b, lifted);
-        top <= 0.5 || reach.passes_over_or_wide_of(b, top) || {
+        top <= 0.5 || reach.passes_over_or_wide_of(b, top, side_margin_mm) || {
             let foot = Footprint::of(b);
-            pts.iter().all(|p| clear_of(p, &foot, top))
+            pts.iter().all(|p| clear_of(p, &foot, top, side_margin_mm))
         }
     })
 }
@@ -385,11 +403,12 @@ impl Reach {
 
     /// Whether every point is clear of block `b` standing up to `top_z_mm` by these bounds
     /// alone (false: test the points).
-    fn passes_over_or_wide_of(&self, b: &SeenBlock, top_z_mm: f64) -> bool {
+    fn passes_over_or_wide_of(&self, b: &SeenBlock, top_z_mm: f64, side_margin_mm: f64) -> bool {
         if self.lowest_underside_mm > top_z_mm + HAZARD_MARGIN_MM + REACH_SLACK_MM {
             return true;
         }
-        let half_diagonal = BLOCK_HALF_MM * std::f64::consts::SQRT_2 + REACH_SLACK_MM;
+        let half_diagonal =
+            BLOCK_HALF_MM * std::f64::consts::SQRT_2 + side_margin_mm + REACH_SLACK_MM;
         b.x_mm + half_diagonal < self.min_xy.0
             || b.x_mm - half_diagonal > self.max_xy.0
             || b.y_mm + half_diagonal < self.min_xy.1
@@ -415,16 +434,38 @@ pub fn motion_is_clear(
         _ => 0.0,
     };
     let n = ((travel_rad * REACH_LEVER_MM / MAX_SAMPLE_STEP_MM).ceil() as usize).max(50);
+    // Under way, the arm keeps a margin beside the blocks for what the looks put a few
+    // millimetres off (and a held block turned a little in the fingers); straight above or
+    // below either end it needs none (the ends themselves were planned beside blocks).
+    let tip_xy = |q: &JointVector| {
+        let f = kin.forward(q);
+        (f.x_mm, f.y_mm)
+    };
+    let ends = match (m.sample(kin, 0.0), m.sample(kin, m.duration_s())) {
+        (Ok(a), Ok(b)) => Some((tip_xy(&a.position_rad), tip_xy(&b.position_rad))),
+        _ => None,
+    };
     (0..=n).all(|k| {
         m.sample(kin, m.duration_s() * k as f64 / n as f64)
             .is_ok_and(|s| {
-                pose_is_clear(
+                let at = tip_xy(&s.position_rad);
+                let over_an_end = ends.is_none_or(|(a, b)| {
+                    let near = |e: (f64, f64)| (at.0 - e.0).hypot(at.1 - e.1) < END_COLUMN_MM;
+                    near(a) || near(b)
+                });
+                let margin = if over_an_end {
+                    0.0
+                } else {
+                    UNDER_WAY_MARGIN_MM
+                };
+                pose_is_clear_by(
                     kin,
                     &s.position_rad,
                     percept,
                     finger_past_tip_mm,
                     holding,
                     ignore,
+                    margin,
                 )
             })
     })
@@ -491,16 +532,18 @@ mod tests {
                     for ix in -6..=6 {
                         for iy in -6..=6 {
                             for level in 1..=3 {
-                                for yaw in [0.0, 30.0] {
+                                for (yaw, m) in
+                                    [(0.0, 0.0), (30.0, 0.0), (30.0, UNDER_WAY_MARGIN_MM)]
+                                {
                                     let (x, y) = (f64::from(ix) * 45.0, f64::from(iy) * 45.0);
                                     let b = block(BlockColor::Red, x, y, level, yaw);
                                     let top = b.top_z_mm;
-                                    if reach.passes_over_or_wide_of(&b, top) {
+                                    if reach.passes_over_or_wide_of(&b, top, m) {
                                         skipped += 1;
                                         let foot = Footprint::of(&b);
                                         assert!(
-                                            pts.iter().all(|p| clear_of(p, &foot, top)),
-                                            "{q:?} {b:?}"
+                                            pts.iter().all(|p| clear_of(p, &foot, top, m)),
+                                            "{q:?} {b:?} margin {m}"
                                         );
                                     } else {
                                         tested += 1;
@@ -618,6 +661,63 @@ mod tests {
         kin.inverse_any_pitch(t, Elbow::Up, &[0.0; 6])
             .unwrap()
             .with_rest(&[0.0; 6])
+    }
+
+    #[test]
+    fn under_way_a_held_block_keeps_a_margin_beside_blocks_but_not_straight_over_an_end() {
+        let kin = ArmConfig::builtin().kinematics();
+        let nobody = |_: &SeenBlock| false;
+        let speed = [3.0; 6];
+        // A block beside the line the held block moves along, its side `gap_mm` from the
+        // held block's.
+        let beside = |gap_mm: f64| Percept {
+            time_s: 0.0,
+            blocks: vec![block(
+                BlockColor::Green,
+                150.0 + BLOCK_MM + gap_mm,
+                0.0,
+                1,
+                0.0,
+            )],
+        };
+        let direct = |from: &JointVector, to: &JointVector, p: &Percept| {
+            safe_path(
+                &kin,
+                from,
+                to,
+                &[],
+                &speed,
+                1.0,
+                p,
+                15.0,
+                Holding::AT_TIP,
+                &nobody,
+            )
+        };
+        // The base turning alone: the tip runs round the base, and its nearest to the block
+        // beside is half way.
+        let middle = down_at(&kin, 0.0, 30.0);
+        let turned = |rad: f64| {
+            let mut q = middle;
+            q[crate::kinematics::Joint::Base.index()] += rad;
+            q
+        };
+        let (a, b) = (turned(-0.35), turned(0.35));
+        for gap in [2.0, 6.0] {
+            assert!(
+                pose_is_clear(&kin, &middle, &beside(gap), 15.0, Holding::AT_TIP, &nobody),
+                "at rest {gap} mm beside it is clear"
+            );
+        }
+        assert!(
+            direct(&a, &b, &beside(2.0)).is_none(),
+            "sliding past 2 mm beside it is not"
+        );
+        assert!(direct(&a, &b, &beside(6.0)).is_some(), "6 mm beside it is");
+        // Straight down onto a spot 2 mm beside it (a wall's next block) needs no margin
+        // (from higher up, a joint move bows out 4 mm towards it on the way: into it).
+        let above = down_at(&kin, 0.0, 45.0);
+        assert!(direct(&above, &middle, &beside(2.0)).is_some());
     }
 
     #[test]

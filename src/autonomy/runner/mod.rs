@@ -85,6 +85,9 @@ struct Plan {
     /// For a relay's first leg, the second: the block picked up again where the first puts
     /// it down (planned on the board as the first leaves it).
     then: Option<Box<Plan>>,
+    /// Whether the way from the pick to the place was found provably clear of the blocks
+    /// seen (else the arm goes round by the look pose).
+    way_is_clear: bool,
 }
 
 /// Grip wanted.
@@ -589,13 +592,23 @@ impl TaskRun {
                 // Nothing provably clear: up to the look pose within the arm's plane, the
                 // turn there, and down within the destination's plane, is the safest way
                 // round (a swing that turns the base while it rises and falls sweeps what
-                // it holds across whatever stands between).
+                // it holds across whatever stands between). From low down among blocks it
+                // first goes straight up as far as it can (a joint move from there to the
+                // look pose sweeps what it holds sideways).
                 let (up_here, up_there) = self.upright_above(from, to);
-                vec![
-                    joint_move(from, &up_here, &self.max_speed, scale),
-                    joint_move(&up_here, &up_there, &self.max_speed, scale),
-                    joint_move(&up_there, to, &self.max_speed, scale),
-                ]
+                let start_z = self.planner.kin.forward(from).z_mm;
+                let lift = LIFTS_BEFORE_TRANSIT_MM
+                    .iter()
+                    .rev()
+                    .find_map(|mm| self.lifted(from, start_z + mm));
+                let stops: Vec<JointVector> = std::iter::once(*from)
+                    .chain(lift)
+                    .chain([up_here, up_there, *to])
+                    .collect();
+                stops
+                    .windows(2)
+                    .map(|w| joint_move(&w[0], &w[1], &self.max_speed, scale))
+                    .collect()
             })
     }
 
@@ -665,6 +678,15 @@ impl TaskRun {
         }
         if let (Some(a), Some(b)) = (high_from, high_to) {
             routes.push(vec![a, b]);
+        }
+        // Straight up first, then over the top by either way above, and straight down last.
+        for l in &lifts {
+            if let (Some(a), Some(b)) = (high_from, high_to) {
+                routes.push(vec![*l, a, b]);
+                routes.extend(drops.iter().map(|d| vec![*l, a, b, *d]));
+            }
+            routes.push(vec![*l, up_here, up_there]);
+            routes.extend(drops.iter().map(|d| vec![*l, up_here, up_there, *d]));
         }
 
         let finger = self.planner.finger_past_tip_mm;
@@ -832,6 +854,16 @@ impl TaskRun {
                             let purpose = plan.mv.purpose.clone();
                             self.plan = Some(plan);
                             self.go(State::MoveToPreGrasp, now, purpose);
+                        }
+                        // A block in the goal's way but off its footprint that cannot be
+                        // moved stays where it is: the goal goes on round it.
+                        Err(e) if self.logic.leave_where_it_is(&mv) => {
+                            let why = format!(
+                                "{e}: the {:?} block is left where it stands, off the goal's footprint",
+                                mv.pick.color
+                            )
+                            .to_lowercase();
+                            self.go(State::Plan, now, why);
                         }
                         Err(e) => {
                             self.go(State::Aborted, now, e.to_string());
@@ -1515,7 +1547,7 @@ mod tests {
     }
 
     #[test]
-    fn with_no_way_provably_clear_the_arm_rises_in_its_plane_turns_upright_and_comes_down() {
+    fn with_no_clear_way_the_arm_lifts_straight_up_rises_in_its_plane_turns_and_comes_down() {
         let arm = ArmConfig::builtin();
         let logic = logic_for(TaskId::PickPlace).unwrap();
         let mut run = TaskRun::new(logic, &arm, AutonomyConfig::builtin(), 15.0);
@@ -1540,20 +1572,26 @@ mod tests {
         let legs = run.path(&from, &to, (0.0, 180.0), Holding::Nothing, &|_| false);
         let kin = &run.planner.kin;
         let ends: Vec<JointVector> = legs.iter().map(|m| m.end_rad(kin).unwrap()).collect();
-        assert_eq!(ends.len(), 3, "{legs:?}");
+        assert_eq!(ends.len(), 4, "{legs:?}");
         let (b, arm_joints) = (
             Joint::Base.index(),
             [Joint::Shoulder, Joint::Elbow, Joint::Wrist].map(Joint::index),
         );
+        // Straight up from where it is first, as far as it goes (120 mm is out of reach
+        // there, 60 is not).
+        let (start, lifted) = (kin.forward(&from), kin.forward(&ends[0]));
+        assert!((lifted.x_mm - start.x_mm).hypot(lifted.y_mm - start.y_mm) < 0.5);
+        assert!((lifted.z_mm - start.z_mm - 60.0).abs() < 0.5, "{lifted:?}");
+        assert!(run.lifted(&from, start.z_mm + 120.0).is_none());
         // Up within its own plane (the base stays), straight up.
-        assert!((ends[0][b] - from[b]).abs() < 1e-9);
+        assert!((ends[1][b] - from[b]).abs() < 1e-9);
         for j in arm_joints {
-            assert!(ends[0][j].abs() < 1e-9 && ends[1][j].abs() < 1e-9);
+            assert!(ends[1][j].abs() < 1e-9 && ends[2][j].abs() < 1e-9);
         }
         // The turn, upright; then down to the destination.
-        assert!((ends[1][b] - to[b]).abs() < 1e-9);
+        assert!((ends[2][b] - to[b]).abs() < 1e-9);
         for j in arm_joints {
-            assert!((ends[2][j] - to[j]).abs() < 1e-9);
+            assert!((ends[3][j] - to[j]).abs() < 1e-9);
         }
     }
 }

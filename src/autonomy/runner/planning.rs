@@ -200,13 +200,6 @@ impl TaskRun {
                 });
                 match placed {
                     Ok(place) => {
-                        let plan = Plan {
-                            mv: mv.clone(),
-                            pick,
-                            place,
-                            held_in_tool_mm: in_tool,
-                            then: None,
-                        };
                         // Carried there by a way provably clear of the blocks seen, or else
                         // (when no pitch gives one) by the look pose.
                         let clear = self
@@ -219,6 +212,14 @@ impl TaskRun {
                                 &|s| is_same_block(s, &b),
                             )
                             .is_some();
+                        let plan = Plan {
+                            mv: mv.clone(),
+                            pick,
+                            place,
+                            held_in_tool_mm: in_tool,
+                            then: None,
+                            way_is_clear: clear,
+                        };
                         if clear {
                             return Ok(plan);
                         }
@@ -305,18 +306,32 @@ impl TaskRun {
         mv: &Move,
         percept: &Percept,
     ) -> Result<Plan, PlanError> {
-        let first_error = match self.plan_move(mv) {
-            Ok(plan) => return Ok(plan),
-            Err(e) => e,
-        };
+        // A way provably clear with another block beats one round by the look pose with
+        // this one (a swing that cannot be checked may sweep the held block through others).
+        let first = self.plan_move(mv);
+        if matches!(&first, Ok(plan) if plan.way_is_clear) {
+            return first;
+        }
         let others = self.logic.alternatives();
-        let mut tried = vec![(mv, first_error.clone())];
+        let mut tried: Vec<(&Move, PlanError)> = Vec::new();
+        let mut unclear: Option<Plan> = None;
         for other in &others {
             match self.plan_move(other) {
-                Ok(plan) => return Ok(plan),
+                Ok(plan) if plan.way_is_clear => return Ok(plan),
+                Ok(plan) => {
+                    unclear.get_or_insert(plan);
+                }
                 Err(e) => tried.push((other, e)),
             }
         }
+        let first_error = match first {
+            Ok(plan) => return Ok(plan),
+            Err(e) => e,
+        };
+        if let Some(plan) = unclear {
+            return Ok(plan);
+        }
+        tried.insert(0, (mv, first_error.clone()));
         // A relay: for the block first chosen whatever failed (it may be picked up at
         // another pitch than the place needs), for the others only if the place failed. Each
         // costs many plans, so only the first few are tried.

@@ -195,6 +195,10 @@ impl TaskLogic for LineUp {
         self.goal.as_ref()
     }
 
+    fn structure_mut(&mut self) -> Option<&mut Structure> {
+        self.goal.as_mut()
+    }
+
     fn progress(&self) -> (usize, usize) {
         self.goal.as_ref().map_or((0, 8), Structure::progress)
     }

@@ -82,6 +82,19 @@ pub trait TaskLogic: Send + std::fmt::Debug {
         None
     }
 
+    /// The goal structure, to change (see [`TaskLogic::structure`]).
+    fn structure_mut(&mut self) -> Option<&mut slots::Structure> {
+        None
+    }
+
+    /// The runner found no way to make move `mv`: whether the goal can do without it (its
+    /// block stands in the goal's way but off its footprint; see
+    /// [`slots::Structure::leave_where_it_is`]). The runner then asks for the next move again.
+    fn leave_where_it_is(&mut self, mv: &Move) -> bool {
+        self.structure_mut()
+            .is_some_and(|g| g.leave_where_it_is(&mv.pick))
+    }
+
     /// Other moves that would serve the last [`TaskLogic::next_move`]'s step as well (another
     /// block of a colour the step does not care about), best first: the runner tries them
     /// when every way to the first block is blocked.

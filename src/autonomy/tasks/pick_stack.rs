@@ -67,6 +67,10 @@ impl TaskLogic for PickStack {
         self.goal.as_ref()
     }
 
+    fn structure_mut(&mut self) -> Option<&mut Structure> {
+        self.goal.as_mut()
+    }
+
     fn progress(&self) -> (usize, usize) {
         self.goal.as_ref().map_or((0, 3), Structure::progress)
     }

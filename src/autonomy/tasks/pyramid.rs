@@ -144,6 +144,10 @@ impl TaskLogic for Pyramid {
         self.goal.as_ref()
     }
 
+    fn structure_mut(&mut self) -> Option<&mut Structure> {
+        self.goal.as_mut()
+    }
+
     fn progress(&self) -> (usize, usize) {
         self.goal.as_ref().map_or((0, 21), Structure::progress)
     }

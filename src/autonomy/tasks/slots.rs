@@ -45,6 +45,10 @@ pub struct Slot {
 const UNSURE_CONFIDENCE: f64 = 0.5;
 /// How far from where it stood a block seen that unsurely still counts as not moved, mm.
 const UNSURE_DRIFT_MM: f64 = 12.0;
+/// A block left where it stood (see [`Structure::leave_where_it_is`]) seen this near its
+/// place again is the same block, mm: a look sees a block a few millimetres off, less so
+/// one standing alone.
+const LEFT_SEEN_AGAIN_MM: f64 = 10.0;
 
 /// State of a slot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -102,6 +106,9 @@ pub struct Structure {
     /// Other blocks that would do for the last move's slot as well, best first (see
     /// [`super::TaskLogic::alternatives`]).
     alternatives: Vec<Move>,
+    /// Blocks in the way, off every slot's footprint, that the arm found no way to move:
+    /// left where they stand (the ways planned go round them), as last seen.
+    left_in_place: Vec<SeenBlock>,
 }
 
 impl Structure {
@@ -122,6 +129,7 @@ impl Structure {
             min_gap_mm: None,
             bottom_max_gap_mm: None,
             alternatives: Vec::new(),
+            left_in_place: Vec::new(),
         }
     }
 
@@ -384,6 +392,27 @@ impl Structure {
             })
     }
 
+    /// Leaves block `b`, which the arm found no way to move out of the way, where it stands:
+    /// whether the structure can do without moving it (it stands in a kept-out area, not
+    /// on a slot's footprint, and was not left before). It is then no longer asked to move.
+    pub fn leave_where_it_is(&mut self, b: &SeenBlock) -> bool {
+        if self.in_footprint(b) || !self.in_way(b) || self.is_left_in_place(b) {
+            return false;
+        }
+        self.left_in_place.push(*b);
+        true
+    }
+
+    /// Whether `b` is a block left where it stood (seen again at its level, within
+    /// [`LEFT_SEEN_AGAIN_MM`] of where it was).
+    fn is_left_in_place(&self, b: &SeenBlock) -> bool {
+        self.left_in_place.iter().any(|l| {
+            l.color == b.color
+                && l.level == b.level
+                && l.distance_xy(b.x_mm, b.y_mm) < LEFT_SEEN_AGAIN_MM
+        })
+    }
+
     fn wrong_here(&self, p: &Percept, filled_ok: &[bool]) -> Vec<SeenBlock> {
         // A block at a slot's footprint that is not that slot's rightful block, or a block in a
         // kept-out area, is in the way: the highest such first, then the nearest the base
@@ -393,7 +422,7 @@ impl Structure {
             .into_iter()
             .filter(|b| {
                 let in_slot = self.is_part(b, filled_ok);
-                self.in_way(b) && !in_slot
+                self.in_way(b) && !in_slot && !self.is_left_in_place(b)
             })
             .collect();
         wrong.sort_by(|a, b| {
@@ -927,6 +956,35 @@ mod tests {
         now.push(seen(BlockColor::Violet, -150.0, 100.0, 1));
         let mv = s.next_move(&look(now)).unwrap().unwrap();
         assert!(mv.purpose.contains("slot 1"), "{}", mv.purpose);
+    }
+
+    #[test]
+    fn a_block_beside_the_strip_the_arm_cannot_move_is_left_but_one_on_a_slot_is_not() {
+        let mut s = wall();
+        s.keep_out = (0..12)
+            .map(|k| (60.0 + 20.0 * f64::from(k), 0.0, BLOCK_MM * 1.2))
+            .collect();
+        s.stacks_keep_out_mm = 72.0;
+        // A stack 60 mm beside the wall, and a block on the outermost slot's footprint.
+        let p = look(vec![
+            seen(BlockColor::Blue, 150.0, -60.0, 1),
+            seen(BlockColor::Green, 150.0, -60.0, 2),
+            seen(BlockColor::Red, 290.0, 5.0, 1),
+            seen(BlockColor::Pink, -150.0, 100.0, 1),
+        ]);
+        let mv = s.next_move(&p).unwrap().unwrap();
+        assert_eq!(mv.pick.color, BlockColor::Green, "{mv:?}");
+        assert!(s.leave_where_it_is(&mv.pick), "beside the wall: left");
+        assert!(!s.leave_where_it_is(&mv.pick), "left once");
+        // Next the block on the slot, which must go.
+        let mv = s.next_move(&p).unwrap().unwrap();
+        assert_eq!(mv.pick.color, BlockColor::Red, "{mv:?}");
+        assert!(!s.leave_where_it_is(&mv.pick), "on a slot: not left");
+        // Seen again a few millimetres off, the left block is still left alone.
+        let mut moved = p.clone();
+        moved.blocks[1].x_mm += 4.0;
+        let mv = s.next_move(&moved).unwrap().unwrap();
+        assert_eq!(mv.pick.color, BlockColor::Red, "{mv:?}");
     }
 
     #[test]
