@@ -406,10 +406,10 @@ impl TaskRun {
             (pick_pitches.is_empty() || reaches(x, y, BLOCK_MM / 2.0, &pick_pitches))
                 && reaches(x, y, put_down, &put_down_pitches)
         });
-        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let candidates = relay_spot_order(percept, &b, candidates);
         let azimuth = |x: f64, y: f64| y.atan2(x);
         let pick_fails = std::cell::Cell::new(false);
-        candidates.into_iter().take(80).find_map(|(_, x, y)| {
+        candidates.into_iter().take(80).find_map(|(x, y)| {
             if pick_fails.get() {
                 return None;
             }
@@ -571,5 +571,62 @@ impl TaskRun {
             }
         }
         Err(e)
+    }
+}
+
+/// The order relay spots `(distance, x, y)` for block `moving` are tried in: those with
+/// nothing seen on the line from the base to them first (put down level, the block is
+/// picked up again level, and the hand sweeps the board along that line), then the nearest.
+fn relay_spot_order(
+    percept: &Percept,
+    moving: &SeenBlock,
+    spots: Vec<(f64, f64, f64)>,
+) -> Vec<(f64, f64)> {
+    let line_taken = |x: f64, y: f64| {
+        percept.blocks.iter().any(|s| {
+            !is_same_block(s, moving) && crate::autonomy::way::in_corridor(s.x_mm, s.y_mm, x, y)
+        })
+    };
+    let mut keyed: Vec<(bool, f64, f64, f64)> = spots
+        .into_iter()
+        .map(|(d, x, y)| (line_taken(x, y), d, x, y))
+        .collect();
+    keyed.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    keyed.into_iter().map(|(_, _, x, y)| (x, y)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn relay_spots_with_an_open_line_from_the_base_come_first_then_the_nearest() {
+        let moving = SeenBlock::exact(BlockColor::Red, 100.0, 100.0, 1, 0.0);
+        // A block half way out to (200, 0); nothing on the lines to (0, 200) or (0, 250).
+        let percept = Percept {
+            time_s: 0.0,
+            blocks: vec![
+                moving,
+                SeenBlock::exact(BlockColor::Blue, 100.0, 0.0, 1, 0.0),
+            ],
+        };
+        let spots = vec![
+            (141.0, 200.0, 0.0),
+            (158.0, 0.0, 250.0),
+            (141.0, 0.0, 200.0),
+        ];
+        let order = relay_spot_order(&percept, &moving, spots);
+        assert_eq!(order, vec![(0.0, 200.0), (0.0, 250.0), (200.0, 0.0)]);
+        // The block being moved is not in its own way.
+        let alone = Percept {
+            time_s: 0.0,
+            blocks: vec![SeenBlock::exact(BlockColor::Red, 100.0, 0.0, 1, 0.0)],
+        };
+        let order = relay_spot_order(
+            &alone,
+            &alone.blocks[0],
+            vec![(141.0, 200.0, 0.0), (150.0, 0.0, 200.0)],
+        );
+        assert_eq!(order[0], (200.0, 0.0));
     }
 }
