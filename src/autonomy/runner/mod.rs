@@ -557,6 +557,16 @@ impl TaskRun {
         })
     }
 
+    /// The poses straight above `q` by each of [`LIFTS_BEFORE_TRANSIT_MM`] that the arm
+    /// reaches, lowest first.
+    fn straight_lifts(&self, q: &JointVector) -> Vec<JointVector> {
+        let z_mm = self.planner.kin.forward(q).z_mm;
+        LIFTS_BEFORE_TRANSIT_MM
+            .iter()
+            .filter_map(|mm| self.lifted(q, z_mm + mm))
+            .collect()
+    }
+
     /// A pose high above a point (as high as the arm reaches, up to 320 mm), tool pointing as
     /// steeply down as it can, for going around stacks.
     fn high_above(&self, x_mm: f64, y_mm: f64, rest: &JointVector) -> Option<JointVector> {
@@ -596,13 +606,8 @@ impl TaskRun {
                 // first goes straight up as far as it can (a joint move from there to the
                 // look pose sweeps what it holds sideways).
                 let (up_here, up_there) = self.upright_above(from, to);
-                let start_z = self.planner.kin.forward(from).z_mm;
-                let lift = LIFTS_BEFORE_TRANSIT_MM
-                    .iter()
-                    .rev()
-                    .find_map(|mm| self.lifted(from, start_z + mm));
                 let stops: Vec<JointVector> = std::iter::once(*from)
-                    .chain(lift)
+                    .chain(self.straight_lifts(from).pop())
                     .chain([up_here, up_there, *to])
                     .collect();
                 stops
@@ -645,15 +650,8 @@ impl TaskRun {
         let dest = kin.forward(to);
         // From low down among blocks, straight up first (a swing from there sweeps the
         // fingers sideways along the board), and down among them, straight down last.
-        let start = kin.forward(from);
-        let lifts: Vec<JointVector> = LIFTS_BEFORE_TRANSIT_MM
-            .iter()
-            .filter_map(|mm| self.lifted(from, start.z_mm + mm))
-            .collect();
-        let drops: Vec<JointVector> = LIFTS_BEFORE_TRANSIT_MM
-            .iter()
-            .filter_map(|mm| self.lifted(to, dest.z_mm + mm))
-            .collect();
+        let lifts = self.straight_lifts(from);
+        let drops = self.straight_lifts(to);
         let high_to = self.high_above(dest.x_mm, dest.y_mm, to);
         let high_from = self.high_above(from_xy.0, from_xy.1, from);
         // The look pose as it is, and turned to either end.

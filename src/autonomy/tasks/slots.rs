@@ -799,6 +799,15 @@ mod tests {
         s
     }
 
+    /// [`wall`] with its strip kept clear along +x, and stacks 72 mm beside it in the way.
+    fn wall_with_strip() -> Structure {
+        let mut s = wall();
+        s.keep_out = (0..12)
+            .map(|k| (60.0 + 20.0 * f64::from(k), 0.0, BLOCK_MM * 1.2))
+            .collect();
+        s.stacks_keep_out_mm = 72.0;
+        s
+    }
     fn look(blocks: Vec<SeenBlock>) -> Percept {
         Percept {
             time_s: 0.0,
@@ -960,11 +969,7 @@ mod tests {
 
     #[test]
     fn a_block_beside_the_strip_the_arm_cannot_move_is_left_but_one_on_a_slot_is_not() {
-        let mut s = wall();
-        s.keep_out = (0..12)
-            .map(|k| (60.0 + 20.0 * f64::from(k), 0.0, BLOCK_MM * 1.2))
-            .collect();
-        s.stacks_keep_out_mm = 72.0;
+        let mut s = wall_with_strip();
         // A stack 60 mm beside the wall, and a block on the outermost slot's footprint.
         let p = look(vec![
             seen(BlockColor::Blue, 150.0, -60.0, 1),
@@ -989,11 +994,7 @@ mod tests {
 
     #[test]
     fn a_stack_beside_the_strip_is_in_the_way_where_a_single_block_is_not() {
-        let mut s = wall();
-        s.keep_out = (0..12)
-            .map(|k| (60.0 + 20.0 * f64::from(k), 0.0, BLOCK_MM * 1.2))
-            .collect();
-        s.stacks_keep_out_mm = 72.0;
+        let mut s = wall_with_strip();
         // 60 mm to the side of the wall: a single block, and a stack of two.
         let p = look(vec![
             seen(BlockColor::Red, 200.0, 60.0, 1),
