@@ -238,9 +238,11 @@ fn fingers_that_wedge_a_block_and_push_the_arm_up_are_opened_before_a_servo_trip
 
 /// On task 5's board 14 a black block stands 100 mm from the base, where the arm at the
 /// look pose hides it, half under the bottom row's fifth slot. A block put down there comes
-/// down on it and is not seen at its place: the task looks again leaning aside, sees the
-/// black block, moves it out of the way and fills the slot (at the last stop's course of
-/// this board, block after block was put down on it until the task gave up).
+/// down on it, touching it early, and lands off its place: the task looks again leaning
+/// aside, sees the black block, moves it out of the way and fills the slot (at an earlier
+/// stop's course of this board, block after block was put down on it until the task gave
+/// up; without the look, the block that landed on it is moved off and the black block stays
+/// unseen in the way).
 #[test]
 fn a_block_the_arm_hides_under_a_slot_is_found_leaning_aside_and_cleared() {
     let run = HeadlessRun::fault_free(TaskId::Pyramid, 14, 45.0);
@@ -248,7 +250,7 @@ fn a_block_the_arm_hides_under_a_slot_is_found_leaning_aside_and_cleared() {
     let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
     let leaning = log
         .iter()
-        .position(|t| t.contains("not seen at its place: looking again"))
+        .position(|t| t.contains("landed on something off its place: looking again"))
         .unwrap_or_else(|| panic!("{log:#?}"));
     let cleared = log[leaning..]
         .iter()

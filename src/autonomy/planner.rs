@@ -348,7 +348,10 @@ impl Planner {
     /// lowest points (15 mm past the tip along the tool, 11 mm across it) must pass 8 mm above
     /// the block's top on the way in.
     pub fn pick_approach_min_mm(&self, pitch_rad: f64) -> f64 {
-        BLOCK_MM / 2.0 + 8.0 + self.finger_past_tip_mm * pitch_rad.sin() + 11.0 * pitch_rad.cos()
+        BLOCK_MM / 2.0
+            + 8.0
+            + self.finger_past_tip_mm * pitch_rad.sin()
+            + 11.0 * pitch_rad.cos().abs()
     }
 
     /// The centre of a block standing on a support whose top is at `support_z_mm`.

@@ -156,6 +156,10 @@ const LIFT_PITCH_CHANGES_DEG: [f64; 7] = [0.0, 10.0, -10.0, 20.0, -20.0, 30.0, -
 /// machine, a second at this cap, which keeps a headless run over 20 times real time.
 const PLANS_PER_STEP: u32 = 150;
 
+/// Clearing the way (a block moved aside when every way is blocked) has plans of its own, at
+/// most this many: the step's may all have gone on the moves that found every way blocked.
+const PLANS_TO_CLEAR_THE_WAY: u32 = 80;
+
 /// How far above its centre a block may be taken, mm, tried in this order: near the base the
 /// arm cannot bring the tip down to a block's centre, and takes it higher (the fingers still
 /// reach well down its sides).
@@ -168,6 +172,10 @@ const MAX_RELAYED_CANDIDATES: usize = 3;
 /// A block near a place whose top is seen no more than this above the place's support
 /// height is one the block stands on (or lower), mm: the depth camera's error on a top.
 const SUPPORT_TOP_SLACK_MM: f64 = 4.0;
+/// The steepest pitch a block is picked up at, degrees: past 90 the tool leans back towards
+/// the base, so a block near the base, where a tilted pick is past the elbow's limit, can be
+/// taken a quarter turn from a high place's tilt.
+const PICK_PITCHES_DEG: std::ops::RangeInclusive<i32> = 0..=135;
 
 /// The pitches tried at a place, deg: its own preferred ones, then the rest of the pitch
 /// search.
@@ -549,7 +557,7 @@ impl TaskRun {
         };
         LIFT_PITCH_CHANGES_DEG.iter().find_map(|d| {
             let pitch = start.pitch_rad + d.to_radians();
-            (0.0..=std::f64::consts::FRAC_PI_2)
+            (0.0..=f64::from(*PICK_PITCHES_DEG.end()).to_radians())
                 .contains(&pitch)
                 .then(|| kin.inverse(t, pitch, Elbow::Up, from).ok())
                 .flatten()
@@ -759,19 +767,22 @@ impl TaskRun {
                             None => p,
                         };
                         let verdict = self.check_release(&fresh);
-                        // Not seen at or near its place at all: the arm at the look pose may
-                        // hide it (beside the base). Look again leaning aside before placing
-                        // it again.
+                        // Not seen at or near its place at all, or put down on something
+                        // on the way down: the arm at the look pose may hide it, or what it
+                        // came down on (beside the base). Look again leaning aside before
+                        // placing it again.
                         if verdict.is_err()
                             && self.extra_looks < LEANING_LOOKS_DEG.len()
                             && let Some(plan) = &self.plan
-                            && !seen_near_place(&fresh, plan)
+                            && (self.released_short || !seen_near_place(&fresh, plan))
                         {
-                            let why = format!(
-                                "the {:?} block is not seen at its place",
-                                plan.mv.pick.color
-                            )
-                            .to_lowercase();
+                            let how = if seen_near_place(&fresh, plan) {
+                                "landed on something off its place"
+                            } else {
+                                "is not seen at its place"
+                            };
+                            let why =
+                                format!("the {:?} block {how}", plan.mv.pick.color).to_lowercase();
                             self.look_leaning(now, fresh, State::CheckRelease, &why);
                             return Ok(());
                         }
@@ -1541,6 +1552,81 @@ mod tests {
         assert!(
             picked_again.pitch_rad.to_degrees() < 50.0,
             "{picked_again:?}"
+        );
+    }
+
+    #[test]
+    fn a_block_beside_the_base_goes_to_the_top_level_taken_leaning_back_a_quarter_turn_from_its_place()
+     {
+        // 80 mm out the arm reaches a block on the board only leaning back past vertical
+        // (95-125 deg); the sixth level 185 mm out only at 5-35 deg: a quarter turn apart,
+        // the block lands upright.
+        let mut run = pyramid_run();
+        let pick = SeenBlock::exact(BlockColor::Red, 0.0, -80.0, 1, 0.0);
+        let mut blocks = vec![pick];
+        blocks.extend([165.0, 205.0].map(|x| SeenBlock::exact(BlockColor::Blue, x, 0.0, 5, 0.0)));
+        run.percept = Some(Percept {
+            time_s: 0.0,
+            blocks,
+        });
+        let mv = Move {
+            pick,
+            place: wall_place(185.0, 6),
+            purpose: "red to the top".into(),
+        };
+        let plan = run.plan_move(&mv).expect("straight there");
+        let kin = &run.planner.kin;
+        let (picked, placed) = (
+            kin.forward(&plan.pick.at_rad).pitch_rad.to_degrees(),
+            kin.forward(&plan.place.at_rad).pitch_rad.to_degrees(),
+        );
+        assert!(picked > 90.0, "picked at {picked} deg");
+        assert!(
+            (picked - placed - 90.0).abs() < 1e-6,
+            "{picked} then {placed}"
+        );
+        assert!(plan.way_is_clear);
+    }
+
+    #[test]
+    fn a_block_beside_a_blocked_place_is_moved_aside_though_the_error_names_the_pick() {
+        // The red block's place has a blue block 50 mm beside it, where the fingers come
+        // down; the planner's error names the red block (a pitch that reached it first).
+        let logic = logic_for(TaskId::PickPlace).unwrap();
+        let mut run = TaskRun::new(
+            logic,
+            &ArmConfig::builtin(),
+            AutonomyConfig::builtin(),
+            15.0,
+        );
+        let pick = SeenBlock::exact(BlockColor::Red, 0.0, 150.0, 1, 0.0);
+        let blue = SeenBlock::exact(BlockColor::Blue, 150.0, 50.0, 1, 0.0);
+        let percept = Percept {
+            time_s: 0.0,
+            blocks: vec![pick, blue],
+        };
+        run.percept = Some(percept.clone());
+        let mv = Move {
+            pick,
+            place: super::super::tasks::PlaceTarget {
+                x_mm: 150.0,
+                y_mm: 0.0,
+                support_z_mm: 0.0,
+                yaw_rad: None,
+                yaw_must_match: false,
+                pitches_deg: vec![90],
+            },
+            purpose: "red to its place".into(),
+        };
+        let named_pick = PlanError::Blocked {
+            what: block_name(&pick),
+        };
+        let plan = run.clear_the_way(&mv, &percept, named_pick).unwrap();
+        assert_eq!(plan.mv.pick.color, BlockColor::Blue, "{:?}", plan.mv);
+        let spot = (plan.mv.place.x_mm, plan.mv.place.y_mm);
+        assert!(
+            !crate::autonomy::way::in_corridor(spot.0, spot.1, 150.0, 0.0),
+            "{spot:?} is still in the way"
         );
     }
 

@@ -88,7 +88,7 @@ impl TaskRun {
             for &place_pitch in &order {
                 let pick_pitches: Vec<i32> = [place_pitch, place_pitch - 90, place_pitch + 90]
                     .into_iter()
-                    .filter(|q| (0..=90).contains(q))
+                    .filter(|q| PICK_PITCHES_DEG.contains(q))
                     .collect();
                 let face_yaw = b.yaw_rad;
                 let pick = match planner.access(
@@ -386,7 +386,7 @@ impl TaskRun {
         let pick_pitches: Vec<i32> = place_pitches
             .iter()
             .flat_map(|&q| [q, q - 90, q + 90])
-            .filter(|q| (0..=90).contains(q))
+            .filter(|q| PICK_PITCHES_DEG.contains(q))
             .collect();
         // The first move puts it down level or pointing straight down if it can (see
         // below), or else at any pitch.
@@ -519,20 +519,31 @@ impl TaskRun {
             return Err(e);
         }
         let (pick, place) = ((mv.pick.x_mm, mv.pick.y_mm), (mv.place.x_mm, mv.place.y_mm));
-        let target = if *what == place_name(&mv.pick) {
-            place
+        // The end named first, then the other: a move whose block could be picked up at
+        // one pitch and not put down at it names the pick's failure.
+        let targets = if *what == place_name(&mv.pick) {
+            [place, pick]
         } else {
-            pick
+            [pick, place]
         };
         let in_a_way = |x: f64, y: f64| {
             crate::autonomy::way::in_corridor(x, y, pick.0, pick.1)
                 || crate::autonomy::way::in_corridor(x, y, place.0, place.1)
         };
-        for blocker in crate::autonomy::way::blockers(percept, target.0, target.1) {
-            // Never the block itself, nor one on the goal's footprint (one the task put there,
-            // or will move itself).
-            if is_same_block(&blocker, &mv.pick) || self.logic.reserved(blocker.x_mm, blocker.y_mm)
-            {
+        self.plans_left.set(PLANS_TO_CLEAR_THE_WAY);
+        let mut blockers: Vec<SeenBlock> = Vec::new();
+        for b in targets
+            .iter()
+            .flat_map(|t| crate::autonomy::way::blockers(percept, t.0, t.1))
+        {
+            if !blockers.iter().any(|o| is_same_block(o, &b)) {
+                blockers.push(b);
+            }
+        }
+        for blocker in blockers {
+            // Never the block itself, nor one of the goal's own (one the task put there, or
+            // will move itself).
+            if is_same_block(&blocker, &mv.pick) || self.logic.in_goals_way(&blocker) {
                 continue;
             }
             // Out of the way and off the goal, nearest the blocker first; a block that can

@@ -114,6 +114,12 @@ pub trait TaskLogic: Send + std::fmt::Debug {
     /// Blocks in place and blocks in all, for the progress display.
     fn progress(&self) -> (usize, usize);
 
+    /// Whether block `b` is the goal's own business: part of it, or in its way (the goal
+    /// moves it itself). The runner leaves such a block alone when it clears a way.
+    fn in_goals_way(&self, b: &SeenBlock) -> bool {
+        self.structure().is_some_and(|g| g.in_way(b))
+    }
+
     /// Whether a block put down at this point would be in the way of the goal.
     fn reserved(&self, x_mm: f64, y_mm: f64) -> bool {
         self.structure().is_some_and(|g| g.reserved(x_mm, y_mm))

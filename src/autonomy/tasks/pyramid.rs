@@ -4,7 +4,7 @@
 //! the height needs; each row is built from its outer end inwards so the hand, which trails
 //! towards the base, never meets a block of its own row. The wall's strip is cleared first.
 
-use super::slots::{Slot, Structure};
+use super::slots::{HighLevelReserve, Slot, Structure};
 use super::{Move, TaskError, TaskLogic};
 use crate::autonomy::scene::{BLOCK_MM, Percept};
 use crate::sim::TaskId;
@@ -21,6 +21,11 @@ pub const BOTTOM_TOL_MM: f64 = 3.5;
 pub const BOTTOM_MAX_GAP_MM: f64 = 4.5;
 /// Distance of the wall's middle from the base axis, mm.
 pub const WALL_CENTRE_MM: f64 = 185.0;
+
+/// The levels built from blocks kept well round from the wall (see [`HighLevelReserve`]).
+const RESERVED_FROM_LEVEL: u8 = 4;
+/// How far round from the wall a kept block stands, degrees.
+const RESERVE_APART_DEG: f64 = 30.0;
 
 /// Task 5.
 #[derive(Debug, Default)]
@@ -74,6 +79,17 @@ pub fn pyramid_slots(theta: f64, centre_mm: f64) -> Vec<Slot> {
     slots
 }
 
+/// How far either side of the wall's line a block is in its way, mm: the open fingers, 34 mm
+/// either side of the tool, come down to the board beside a bottom-row block, and a block
+/// turned any way reaches up to its half diagonal towards them.
+const STRIP_HALF_WIDTH_MM: f64 = 34.0 + 3.0 + BLOCK_MM * 0.71;
+/// How near a slot the palm sweeps, mm: 43 mm either side of the tool, 6 mm thick, past half
+/// a block, and a margin.
+const PALM_SWEEP_MM: f64 = 43.0 + 6.0 + BLOCK_MM / 2.0 + 4.0;
+/// Bottom-row slots this far out or farther are reached tilted, mm (the arm points straight
+/// down to about 210 mm at the board).
+const TILTED_BOTTOM_FROM_MM: f64 = 225.0;
+
 /// Stacks nearer the base than this, mm, may be out of the arm's reach.
 const NEAR_BASE_MM: f64 = 110.0;
 /// What such a stack in a wall's strip counts for when the wall's direction is chosen, in
@@ -92,13 +108,26 @@ fn wall_structure(theta: f64) -> Structure {
     let u = (theta.cos(), theta.sin());
     let mut r = 60.0;
     while r <= WALL_CENTRE_MM + 100.0 {
-        s.keep_out.push((u.0 * r, u.1 * r, BLOCK_MM * 1.2));
+        s.keep_out.push((u.0 * r, u.1 * r, STRIP_HALF_WIDTH_MM));
         r += 20.0;
     }
     // The palm across the wall (43 mm either side of the tool, 6 mm thick) must pass a
     // stack's side: a stack's top block this near the strip is moved too.
-    s.stacks_keep_out_mm = 43.0 + 6.0 + BLOCK_MM / 2.0 + 4.0;
+    s.stacks_keep_out_mm = PALM_SWEEP_MM;
+    // Far out the hand puts the bottom row's blocks down tilted, its palm low: a single
+    // block beside those slots is in its way too.
+    let mut far_out = WALL_CENTRE_MM + 2.5 * SPACING_MM;
+    while far_out >= TILTED_BOTTOM_FROM_MM {
+        s.keep_out
+            .push((u.0 * far_out, u.1 * far_out, PALM_SWEEP_MM));
+        far_out -= SPACING_MM;
+    }
     s.keep_unseen = true;
+    s.reserve = Some(HighLevelReserve {
+        from_level: RESERVED_FROM_LEVEL,
+        azimuth_rad: theta,
+        min_apart_rad: RESERVE_APART_DEG.to_radians(),
+    });
     s
 }
 
@@ -188,5 +217,56 @@ mod tests {
         assert!(dir.abs() > 1.0, "wall at {dir} deg, over the stack: {mv:?}");
         assert!(!wall.in_way(&p.blocks[1]));
         assert_ne!(mv.pick.color, BlockColor::Pink, "{mv:?}");
+    }
+
+    #[test]
+    fn a_single_block_is_in_the_walls_way_where_the_open_fingers_come_down_beside_it() {
+        let wall = wall_structure(0.0);
+        // Beside the line, where the open fingers come down next to a bottom-row block.
+        assert!(wall.in_way(&seen(BlockColor::Blue, 150.0, 55.0, 1)));
+        assert!(!wall.in_way(&seen(BlockColor::Blue, 150.0, 66.0, 1)));
+        // As far beside the outer slots, where the palm sweeps low as the hand tilts.
+        assert!(wall.in_way(&seen(BlockColor::Blue, 285.0, 68.0, 1)));
+        assert!(wall.in_way(&seen(BlockColor::Blue, 245.0, -68.0, 1)));
+    }
+
+    #[test]
+    fn low_levels_take_blocks_near_the_walls_direction_and_keep_those_round_from_it_for_the_top() {
+        // A wall along +x. The blue block stands 26 deg round from it, the red one 32 deg
+        // round, nearer the bottom row's first slot (285 mm out).
+        let blue = seen(BlockColor::Blue, 136.0, 67.0, 1);
+        let red = seen(BlockColor::Red, 229.0, 143.0, 1);
+        let mut task = Pyramid {
+            goal: Some(wall_structure(0.0)),
+        };
+        let first = task
+            .next_move(&Percept {
+                time_s: 0.0,
+                blocks: vec![blue, red],
+            })
+            .unwrap()
+            .unwrap();
+        assert_eq!(first.pick.color, BlockColor::Blue, "{first:?}");
+        // With the three lowest levels built, the fourth's first slot (225 mm out) takes
+        // the red block, though the blue one is nearer.
+        let slots = pyramid_slots(0.0, WALL_CENTRE_MM);
+        let mut blocks: Vec<SeenBlock> = slots
+            .iter()
+            .filter(|s| s.level <= 3)
+            .map(|s| seen(BlockColor::Black, s.x_mm, s.y_mm, s.level))
+            .collect();
+        blocks.extend([blue, red]);
+        let mut task = Pyramid {
+            goal: Some(wall_structure(0.0)),
+        };
+        let high = task
+            .next_move(&Percept {
+                time_s: 0.0,
+                blocks,
+            })
+            .unwrap()
+            .unwrap();
+        assert!((high.place.x_mm - 225.0).abs() < 1.0, "{high:?}");
+        assert_eq!(high.pick.color, BlockColor::Red, "{high:?}");
     }
 }

@@ -62,6 +62,33 @@ struct Filled {
     target: Option<(f64, f64)>,
 }
 
+/// Which blocks a structure keeps for its high levels: a tall wall stands beside the arm's
+/// plane when it reaches for a block near the wall's own direction, and the forearm, low
+/// for the tilted pick a high place needs, cannot pass it. Blocks well round from the wall
+/// are kept for the levels from `from_level` up; the lower levels take the others first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HighLevelReserve {
+    /// The first level that takes the kept blocks.
+    pub from_level: u8,
+    /// The wall's direction from the base, rad.
+    pub azimuth_rad: f64,
+    /// How far round from it a kept block stands at least, rad.
+    pub min_apart_rad: f64,
+}
+
+impl HighLevelReserve {
+    /// Whether block `b` stands far enough round from the wall to be kept.
+    pub fn keeps(&self, b: &SeenBlock) -> bool {
+        let apart = crate::kinematics::ik::wrap_angle(b.y_mm.atan2(b.x_mm) - self.azimuth_rad);
+        apart.abs() >= self.min_apart_rad
+    }
+
+    /// Whether block `b` suits slot level `level`: a kept block a high one, another a low one.
+    pub fn suits(&self, b: &SeenBlock, level: u8) -> bool {
+        self.keeps(b) == (level >= self.from_level)
+    }
+}
+
 /// The goal structure and what is known of it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Structure {
@@ -103,6 +130,9 @@ pub struct Structure {
     /// in it counts only within this gap of that neighbour: each block's few millimetres
     /// off would otherwise add up to a gap too wide between two of them.
     pub bottom_max_gap_mm: Option<f64>,
+    /// Blocks kept for the high levels, if the structure's high levels can only be reached
+    /// from some places (see [`HighLevelReserve`]).
+    pub reserve: Option<HighLevelReserve>,
     /// Other blocks that would do for the last move's slot as well, best first (see
     /// [`super::TaskLogic::alternatives`]).
     alternatives: Vec<Move>,
@@ -128,6 +158,7 @@ impl Structure {
             lead: 0,
             min_gap_mm: None,
             bottom_max_gap_mm: None,
+            reserve: None,
             alternatives: Vec::new(),
             left_in_place: Vec::new(),
         }
@@ -593,9 +624,10 @@ impl Structure {
                 .map(|f| f.color)
                 .collect();
             let unlike = |b: &SeenBlock| slot.color.is_some() || !beside.contains(&b.color);
+            let suits = |b: &SeenBlock| self.reserve.is_none_or(|r| r.suits(b, slot.level));
             fit.sort_by(|a, b| {
-                (unlike(b), b.level, -b.distance_xy(tx, ty))
-                    .partial_cmp(&(unlike(a), a.level, -a.distance_xy(tx, ty)))
+                (unlike(b), b.level, suits(b), -b.distance_xy(tx, ty))
+                    .partial_cmp(&(unlike(a), a.level, suits(a), -a.distance_xy(tx, ty)))
                     .unwrap_or(std::cmp::Ordering::Equal)
             });
             fit
