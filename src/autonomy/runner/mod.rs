@@ -198,6 +198,18 @@ fn seen_near_place(p: &Percept, plan: &Plan) -> bool {
         .any(|b| b.color == plan.mv.pick.color && b.distance_xy(t.x_mm, t.y_mm) < BLOCK_MM)
 }
 
+/// Whether a block of the colour `plan` put down is seen right over its place (within
+/// [`OVER_PLACE_MM`]), at whatever level.
+fn seen_over_place(p: &Percept, plan: &Plan) -> bool {
+    let t = &plan.mv.place;
+    p.blocks
+        .iter()
+        .any(|b| b.color == plan.mv.pick.color && b.distance_xy(t.x_mm, t.y_mm) < OVER_PLACE_MM)
+}
+
+/// How near its place a block put down counts as right over it, mm.
+const OVER_PLACE_MM: f64 = 5.0;
+
 /// What the planner calls block `b`, and its place, in its errors (the way clearing tells
 /// from them which of the two was blocked).
 fn block_name(b: &SeenBlock) -> String {
@@ -768,13 +780,16 @@ impl TaskRun {
                         };
                         let verdict = self.check_release(&fresh);
                         // Not seen at or near its place at all, or put down on something
-                        // on the way down: the arm at the look pose may hide it, or what it
-                        // came down on (beside the base). Look again leaning aside before
-                        // placing it again.
+                        // on the way down and seen beside its place: the arm at the look
+                        // pose may hide it, or what it came down on (beside the base). Look
+                        // again leaning aside before placing it again. (Seen right over its
+                        // place, it stands on what is under the place, which the look saw or
+                        // no look will.)
                         if verdict.is_err()
                             && self.extra_looks < LEANING_LOOKS_DEG.len()
                             && let Some(plan) = &self.plan
-                            && (self.released_short || !seen_near_place(&fresh, plan))
+                            && ((self.released_short && !seen_over_place(&fresh, plan))
+                                || !seen_near_place(&fresh, plan))
                         {
                             let how = if seen_near_place(&fresh, plan) {
                                 "landed on something off its place"
