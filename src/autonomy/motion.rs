@@ -15,8 +15,11 @@ pub struct LineMotion {
     pub from_mm: Vector3<f64>,
     /// End of the tip, mm.
     pub to_mm: Vector3<f64>,
-    /// Tool pitch all along, radians.
+    /// Tool pitch at the start, radians.
     pub pitch_rad: f64,
+    /// Tool pitch at the end, radians: the tool turns evenly along the line between the
+    /// two (the same for most lines).
+    pub pitch_to_rad: f64,
     /// Elbow branch all along.
     pub elbow: Elbow,
     /// Roll and grip (and the base hint) from this joint vector.
@@ -97,7 +100,8 @@ impl LineMotion {
             y_mm: p.y,
             z_mm: p.z,
         };
-        kin.inverse(t, self.pitch_rad, self.elbow, &self.rest)
+        let pitch = self.pitch_rad + (self.pitch_to_rad - self.pitch_rad) * s;
+        kin.inverse(t, pitch, self.elbow, &self.rest)
             .map(|sol| sol.with_rest(&self.rest))
     }
 
@@ -194,10 +198,39 @@ pub fn line_move(
     speed_scale: f64,
     max_tip_mm_s: f64,
 ) -> Result<Motion, IkError> {
+    line_move_turning(
+        kin,
+        from_mm,
+        to_mm,
+        (pitch_rad, pitch_rad),
+        elbow,
+        rest,
+        max_speed_rad_s,
+        speed_scale,
+        max_tip_mm_s,
+    )
+}
+
+/// [`line_move`] with the tool turning evenly from the first pitch of `pitches_rad` at
+/// `from_mm` to the second at `to_mm` (a vertical access whose grasp pitch the arm cannot
+/// hold all the way up).
+#[allow(clippy::too_many_arguments)]
+pub fn line_move_turning(
+    kin: &Kinematics,
+    from_mm: Vector3<f64>,
+    to_mm: Vector3<f64>,
+    pitches_rad: (f64, f64),
+    elbow: Elbow,
+    rest: &JointVector,
+    max_speed_rad_s: &JointVector,
+    speed_scale: f64,
+    max_tip_mm_s: f64,
+) -> Result<Motion, IkError> {
     let mut line = LineMotion {
         from_mm,
         to_mm,
-        pitch_rad,
+        pitch_rad: pitches_rad.0,
+        pitch_to_rad: pitches_rad.1,
         elbow,
         rest: *rest,
         duration_s: 1.0,
@@ -231,6 +264,40 @@ pub fn line_move(
 mod tests {
     use super::*;
     use crate::config::ArmConfig;
+
+    #[test]
+    fn a_turning_line_stays_straight_and_turns_the_tool_evenly() {
+        let cfg = ArmConfig::builtin();
+        let kin = cfg.kinematics();
+        let (from, to) = (
+            Vector3::new(80.0, 0.0, 100.0),
+            Vector3::new(80.0, 0.0, 60.0),
+        );
+        let (top, bottom) = (70f64.to_radians(), 100f64.to_radians());
+        let speed = [6.0; JOINT_COUNT];
+        let m = line_move_turning(
+            &kin,
+            from,
+            to,
+            (top, bottom),
+            Elbow::Up,
+            &[0.0; JOINT_COUNT],
+            &speed,
+            0.5,
+            200.0,
+        )
+        .unwrap();
+        let d = m.duration_s();
+        for k in 0..=10 {
+            let q = m.sample(&kin, d * k as f64 / 10.0).unwrap().position_rad;
+            let p = kin.forward(&q);
+            assert!((p.x_mm - 80.0).abs() < 1e-6 && p.y_mm.abs() < 1e-6, "{p:?}");
+            // The pitch keeps pace with the tip along the line.
+            let along = (100.0 - p.z_mm) / 40.0;
+            let pitch = top + (bottom - top) * along;
+            assert!((p.pitch_rad - pitch).abs() < 1e-6, "{k}: {p:?}");
+        }
+    }
 
     #[test]
     fn a_line_stays_straight_and_ends_at_rest() {

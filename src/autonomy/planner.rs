@@ -28,7 +28,8 @@ struct LinePoint {
     clear: Option<bool>,
 }
 
-/// A vertical access to a point: the pose above it and the pose at it (same pitch and roll).
+/// A vertical access to a point: the pose above it and the pose at it (the same roll, and
+/// the same pitch unless the tool turns upright on the way up; see [`Planner::access`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Access {
     /// Where the descent starts.
@@ -111,6 +112,13 @@ pub fn min_tip_z_mm(pitch_rad: f64, finger_past_tip_mm: f64) -> f64 {
 
 /// How far inside its limits each arm joint stays along a straight descent or lift, rad.
 pub const LINE_LIMIT_MARGIN_RAD: f64 = 0.25 * std::f64::consts::PI / 180.0;
+
+/// A vertical access steeper than this (leaning back past vertical, which only picks near
+/// the base do) may turn the tool towards level on the way up, by one of
+/// [`TURNS_ON_THE_WAY_UP_DEG`], when it cannot keep its pitch, degrees.
+const TURNING_PAST_PITCH_DEG: i32 = 90;
+/// How far such an access turns between the block and the top of its line, degrees.
+const TURNS_ON_THE_WAY_UP_DEG: [f64; 2] = [25.0, 45.0];
 
 /// What the planner needs to know.
 #[derive(Debug, Clone)]
@@ -229,10 +237,26 @@ impl Planner {
                     }
                 }
             }
-            for (at_rad, roll) in rolls {
+            // Leaning back near the base, the wrist soon cannot hold the pitch on the way up:
+            // the line may turn the tool towards level as it rises instead (about the
+            // fingers' closing direction, so the open fingers stay beside the block's faces).
+            let mut tops = vec![pitch];
+            if pitch_deg > TURNING_PAST_PITCH_DEG {
+                tops.extend(
+                    TURNS_ON_THE_WAY_UP_DEG
+                        .iter()
+                        .map(|d| pitch - d.to_radians()),
+                );
+            }
+            for ((at_rad, roll), top) in rolls
+                .iter()
+                .flat_map(|&r| tops.iter().map(move |&t| (r, t)))
+            {
+                let turning = top != pitch;
                 // The heights' vertical lines share their points (every 5 mm up from the
-                // tip): each point is solved and checked once, not once per height.
-                let mut seen_at: HashMap<i64, LinePoint> = HashMap::new();
+                // tip): each point is solved and checked once, not once per height (a
+                // turning line's points depend on its height too).
+                let mut seen_at: HashMap<(i64, i64), LinePoint> = HashMap::new();
                 for &h in heights_mm.iter().filter(|&&h| h >= min_height(pitch)) {
                     let above = tip + Vector3::new(0.0, 0.0, h);
                     // The whole vertical stretch must be reachable at this pitch and roll.
@@ -240,21 +264,24 @@ impl Planner {
                     let mut blocked = false;
                     let line = (0..=n).try_for_each(|k| {
                         let up_mm = h * k as f64 / n as f64;
-                        let point = seen_at
-                            .entry((up_mm * 1000.0).round() as i64)
-                            .or_insert_with(|| LinePoint {
-                                joints: self
-                                    .solve_at(
-                                        tip + Vector3::new(0.0, 0.0, up_mm),
-                                        pitch,
-                                        &|_| roll,
-                                        &at_rad,
-                                    )
-                                    .and_then(|(q, _)| {
-                                        self.keeps_off_limits(&q, pitch).map(|()| q)
-                                    }),
-                                clear: None,
-                            });
+                        let pitch_there = pitch + (top - pitch) * up_mm / h;
+                        let key = (
+                            (up_mm * 1000.0).round() as i64,
+                            if turning { h.round() as i64 } else { 0 },
+                        );
+                        let point = seen_at.entry(key).or_insert_with(|| LinePoint {
+                            joints: self
+                                .solve_at(
+                                    tip + Vector3::new(0.0, 0.0, up_mm),
+                                    pitch_there,
+                                    &|_| roll,
+                                    &at_rad,
+                                )
+                                .and_then(|(q, _)| {
+                                    self.keeps_off_limits(&q, pitch_there).map(|()| q)
+                                }),
+                            clear: None,
+                        });
                         let q = point.joints.clone()?;
                         // Every few samples: does the arm stay off the other blocks?
                         if k % 3 == 0 && !*point.clear.get_or_insert_with(|| clear(&q)) {
@@ -270,13 +297,13 @@ impl Planner {
                         was_blocked = true;
                         continue;
                     }
-                    let Ok((above_rad, _)) = self.solve_at(above, pitch, &|_| roll, &at_rad) else {
+                    let Ok((above_rad, _)) = self.solve_at(above, top, &|_| roll, &at_rad) else {
                         continue;
                     };
                     return Ok(Access {
                         above: ToolPose {
                             tip_mm: above,
-                            pitch_rad: pitch,
+                            pitch_rad: top,
                             roll_rad: roll,
                         },
                         at: ToolPose {

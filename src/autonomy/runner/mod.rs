@@ -6,7 +6,7 @@
 use super::clearance::{Holding, safe_path};
 use super::config::AutonomyConfig;
 use super::looks::{is_same_block, merge_looks, remember_hidden, take_off, unaccounted_for};
-use super::motion::{Motion, joint_move, line_move};
+use super::motion::{Motion, joint_move, line_move_turning};
 use super::planner::{Access, PlanError, Planner, closing_yaw, wrap_quarter};
 use super::scene::{BLOCK_MM, Percept, SeenBlock};
 use super::state::{State, Transition};
@@ -1182,26 +1182,28 @@ impl TaskRun {
     fn line(&self, a: &Access, down: bool) -> Result<Motion, String> {
         let (from, to, scale, tip) = if down {
             (
-                a.above.tip_mm,
-                a.at.tip_mm,
+                a.above,
+                a.at,
                 self.cfg.speed.descend_scale,
                 self.cfg.speed.descend_tip_mm_s,
             )
         } else {
             (
-                a.at.tip_mm,
-                a.above.tip_mm,
+                a.at,
+                a.above,
                 self.cfg.speed.lift_scale,
                 self.cfg.speed.lift_tip_mm_s,
             )
         };
         let mut rest = a.at_rad;
         rest[Joint::Roll.index()] = a.at.roll_rad;
-        line_move(
+        // The tool turns on the way where the access's pitch above differs from its pitch
+        // at the block (see `Planner::access`).
+        line_move_turning(
             &self.planner.kin,
-            from,
-            to,
-            a.at.pitch_rad,
+            from.tip_mm,
+            to.tip_mm,
+            (from.pitch_rad, to.pitch_rad),
             Elbow::Up,
             &rest,
             &self.max_speed,
@@ -1540,11 +1542,12 @@ mod tests {
     }
 
     #[test]
-    fn a_block_beside_the_base_for_a_high_place_is_relayed_where_a_tilted_pick_reaches() {
-        // Beside the base the block can only be picked up pointing straight down, so it can
-        // only land pointing down or level; a fifth level 160 mm out takes a tilt.
+    fn a_block_half_way_out_for_a_high_place_is_relayed_where_a_tilted_pick_reaches() {
+        // 150 mm out the block can only be picked up pointing nearly straight down (70-100
+        // deg), so it can only land that steep or nearly level; a fifth level 160 mm out
+        // takes a tilt of 20-50 deg.
         let mut run = pyramid_run();
-        let pick = SeenBlock::exact(BlockColor::Red, 64.0, 45.0, 1, 0.0);
+        let pick = SeenBlock::exact(BlockColor::Red, 0.0, -150.0, 1, 0.0);
         let mut blocks = vec![pick];
         blocks.extend([140.0, 180.0].map(|x| SeenBlock::exact(BlockColor::Blue, x, 0.0, 4, 0.0)));
         let percept = Percept {
@@ -1564,8 +1567,10 @@ mod tests {
         let spot = kin.forward(&plan.place.at_rad);
         let picked_again = kin.forward(&then.pick.at_rad);
         assert!((spot.x_mm - picked_again.x_mm).hypot(spot.y_mm - picked_again.y_mm) < 10.0);
+        // Tilted there, leaning out (20-50 deg) or back (110-140 deg), as the place needs.
+        let again_deg = picked_again.pitch_rad.to_degrees();
         assert!(
-            picked_again.pitch_rad.to_degrees() < 50.0,
+            (20.0..=50.0).contains(&again_deg) || (110.0..=140.0).contains(&again_deg),
             "{picked_again:?}"
         );
     }
@@ -1601,6 +1606,37 @@ mod tests {
             "{picked} then {placed}"
         );
         assert!(plan.way_is_clear);
+    }
+
+    #[test]
+    fn a_stack_top_beside_the_base_is_taken_leaning_back_with_the_tool_turning_level_on_the_way_up()
+    {
+        // A two-block stack 76 mm out: the arm reaches its top only leaning back (90-110
+        // deg), and at that pitch not 40 mm higher, where the fingers must come in from.
+        let mut run = pyramid_run();
+        let pick = SeenBlock::exact(BlockColor::Pink, -31.0, 69.0, 2, 0.0);
+        let mut blocks = vec![pick];
+        blocks.extend([165.0, 205.0].map(|x| SeenBlock::exact(BlockColor::Blue, x, 0.0, 5, 0.0)));
+        run.percept = Some(Percept {
+            time_s: 0.0,
+            blocks,
+        });
+        let mv = Move {
+            pick,
+            place: wall_place(185.0, 6),
+            purpose: "pink to the top".into(),
+        };
+        let plan = run.plan_move(&mv).expect("straight there");
+        let (at, above) = (plan.pick.at.pitch_rad, plan.pick.above.pitch_rad);
+        assert!(at.to_degrees() > 90.0, "picked at {} deg", at.to_degrees());
+        assert!(above < at - 0.1, "{plan:?}");
+        // The descent really goes there: its line ends at the grasp, turned as planned.
+        let down = run.line(&plan.pick, true).unwrap();
+        let kin = &run.planner.kin;
+        let end = kin.forward(&down.end_rad(kin).unwrap());
+        assert!((end.pitch_rad - at).abs() < 1e-6, "{end:?}");
+        let start = kin.forward(&down.sample(kin, 0.0).unwrap().position_rad);
+        assert!((start.pitch_rad - above).abs() < 1e-6, "{start:?}");
     }
 
     #[test]
