@@ -29,7 +29,7 @@ struct LinePoint {
 }
 
 /// A vertical access to a point: the pose above it and the pose at it (the same roll, and
-/// the same pitch unless the tool turns upright on the way up; see [`Planner::access`]).
+/// the same pitch unless the tool turns towards level on the way up; see [`Planner::access`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Access {
     /// Where the descent starts.

@@ -189,24 +189,18 @@ fn place_pitch_order(preferred_deg: &[i32]) -> Vec<i32> {
     order
 }
 
-/// Whether a block of the colour `plan` put down is seen anywhere near its place (off it
-/// perhaps, but in sight).
-fn seen_near_place(p: &Percept, plan: &Plan) -> bool {
+/// Whether a block of the colour `plan` put down is seen within `mm` of its place, at
+/// whatever level: [`NEAR_PLACE_MM`] is anywhere near it (off it perhaps, but in sight),
+/// [`OVER_PLACE_MM`] right over it.
+fn seen_within_of_place(p: &Percept, plan: &Plan, mm: f64) -> bool {
     let t = &plan.mv.place;
     p.blocks
         .iter()
-        .any(|b| b.color == plan.mv.pick.color && b.distance_xy(t.x_mm, t.y_mm) < BLOCK_MM)
+        .any(|b| b.color == plan.mv.pick.color && b.distance_xy(t.x_mm, t.y_mm) < mm)
 }
 
-/// Whether a block of the colour `plan` put down is seen right over its place (within
-/// [`OVER_PLACE_MM`]), at whatever level.
-fn seen_over_place(p: &Percept, plan: &Plan) -> bool {
-    let t = &plan.mv.place;
-    p.blocks
-        .iter()
-        .any(|b| b.color == plan.mv.pick.color && b.distance_xy(t.x_mm, t.y_mm) < OVER_PLACE_MM)
-}
-
+/// How near its place a block put down counts as seen near it, mm.
+const NEAR_PLACE_MM: f64 = BLOCK_MM;
 /// How near its place a block put down counts as right over it, mm.
 const OVER_PLACE_MM: f64 = 5.0;
 
@@ -785,13 +779,18 @@ impl TaskRun {
                         // again leaning aside before placing it again. (Seen right over its
                         // place, it stands on what is under the place, which the look saw or
                         // no look will.)
+                        let seen = |mm: f64| {
+                            self.plan
+                                .as_ref()
+                                .is_some_and(|plan| seen_within_of_place(&fresh, plan, mm))
+                        };
+                        let near = seen(NEAR_PLACE_MM);
                         if verdict.is_err()
                             && self.extra_looks < LEANING_LOOKS_DEG.len()
                             && let Some(plan) = &self.plan
-                            && ((self.released_short && !seen_over_place(&fresh, plan))
-                                || !seen_near_place(&fresh, plan))
+                            && ((self.released_short && !seen(OVER_PLACE_MM)) || !near)
                         {
-                            let how = if seen_near_place(&fresh, plan) {
+                            let how = if near {
                                 "landed on something off its place"
                             } else {
                                 "is not seen at its place"
@@ -1575,14 +1574,10 @@ mod tests {
         );
     }
 
-    #[test]
-    fn a_block_beside_the_base_goes_to_the_top_level_taken_leaning_back_a_quarter_turn_from_its_place()
-     {
-        // 80 mm out the arm reaches a block on the board only leaning back past vertical
-        // (95-125 deg); the sixth level 185 mm out only at 5-35 deg: a quarter turn apart,
-        // the block lands upright.
+    /// A run that sees block `pick` and the two fifth-level blocks of a wall along +x, and the
+    /// move that puts `pick` on top of them, 185 mm out.
+    fn to_the_top(pick: SeenBlock) -> (TaskRun, Move) {
         let mut run = pyramid_run();
-        let pick = SeenBlock::exact(BlockColor::Red, 0.0, -80.0, 1, 0.0);
         let mut blocks = vec![pick];
         blocks.extend([165.0, 205.0].map(|x| SeenBlock::exact(BlockColor::Blue, x, 0.0, 5, 0.0)));
         run.percept = Some(Percept {
@@ -1592,8 +1587,18 @@ mod tests {
         let mv = Move {
             pick,
             place: wall_place(185.0, 6),
-            purpose: "red to the top".into(),
+            purpose: format!("{:?} to the top", pick.color).to_lowercase(),
         };
+        (run, mv)
+    }
+
+    #[test]
+    fn a_block_beside_the_base_goes_to_the_top_level_taken_leaning_back_a_quarter_turn_from_its_place()
+     {
+        // 80 mm out the arm reaches a block on the board only leaning back past vertical
+        // (95-125 deg); the sixth level 185 mm out only at 5-35 deg: a quarter turn apart,
+        // the block lands upright.
+        let (run, mv) = to_the_top(SeenBlock::exact(BlockColor::Red, 0.0, -80.0, 1, 0.0));
         let plan = run.plan_move(&mv).expect("straight there");
         let kin = &run.planner.kin;
         let (picked, placed) = (
@@ -1613,19 +1618,7 @@ mod tests {
     {
         // A two-block stack 76 mm out: the arm reaches its top only leaning back (90-110
         // deg), and at that pitch not 40 mm higher, where the fingers must come in from.
-        let mut run = pyramid_run();
-        let pick = SeenBlock::exact(BlockColor::Pink, -31.0, 69.0, 2, 0.0);
-        let mut blocks = vec![pick];
-        blocks.extend([165.0, 205.0].map(|x| SeenBlock::exact(BlockColor::Blue, x, 0.0, 5, 0.0)));
-        run.percept = Some(Percept {
-            time_s: 0.0,
-            blocks,
-        });
-        let mv = Move {
-            pick,
-            place: wall_place(185.0, 6),
-            purpose: "pink to the top".into(),
-        };
+        let (run, mv) = to_the_top(SeenBlock::exact(BlockColor::Pink, -31.0, 69.0, 2, 0.0));
         let plan = run.plan_move(&mv).expect("straight there");
         let (at, above) = (plan.pick.at.pitch_rad, plan.pick.above.pitch_rad);
         assert!(at.to_degrees() > 90.0, "picked at {} deg", at.to_degrees());
