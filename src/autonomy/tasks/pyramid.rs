@@ -19,6 +19,11 @@ pub const BOTTOM_TOL_MM: f64 = 3.5;
 /// The widest gap between two bottom-row blocks that counts as in place, mm, as seen: the
 /// referee allows 5, and a block in a row is seen up to a millimetre or so off.
 pub const BOTTOM_MAX_GAP_MM: f64 = 4.5;
+/// How far a block above the bottom row goes at most off the middle of the two below it, to
+/// keep its gap to the neighbour put down before it, mm: the referee allows 10, and a
+/// bottom row a millimetre short in each gap would otherwise leave the last block of the
+/// row above no room (each block's gap pushes the next one on by that much).
+pub const UPPER_MAX_SHIFT_MM: f64 = 7.0;
 /// Distance of the wall's middle from the base axis, mm.
 pub const WALL_CENTRE_MM: f64 = 185.0;
 
@@ -101,6 +106,7 @@ const UNREACHABLE_COST: u32 = 50;
 fn wall_structure(theta: f64) -> Structure {
     let mut s = Structure::new(pyramid_slots(theta, WALL_CENTRE_MM), 6.0);
     s.min_gap_mm = Some(SPACING_MM - BLOCK_MM);
+    s.upper_max_shift_mm = UPPER_MAX_SHIFT_MM;
     s.bottom_tol_mm = Some(BOTTOM_TOL_MM);
     s.bottom_max_gap_mm = Some(BOTTOM_MAX_GAP_MM);
     // Keep parked blocks off the whole strip, not only the slots. Nothing lies beyond the

@@ -124,6 +124,9 @@ pub struct Structure {
     /// own places; with `any_order`, to any filled neighbour). A wall's blocks land a millimetre or two off; the next one, put down at
     /// its nominal place, would be lowered onto its neighbour's side.
     pub min_gap_mm: Option<f64>,
+    /// How far an upper level's slot moves off its place at most, away from a neighbour on
+    /// its level put down before it too close, mm ([`MAX_GAP_SHIFT_MM`] unless set).
+    pub upper_max_shift_mm: f64,
     /// The widest gap allowed between neighbours on the board, mm, if bounded (a pyramid's
     /// bottom row: 5 mm). A bottom-row slot then also moves towards a neighbour put down
     /// before it that landed too far (up to [`MAX_GAP_SHIFT_MM`]), and a block newly seen
@@ -157,6 +160,7 @@ impl Structure {
             any_order: false,
             lead: 0,
             min_gap_mm: None,
+            upper_max_shift_mm: MAX_GAP_SHIFT_MM,
             bottom_max_gap_mm: None,
             reserve: None,
             alternatives: Vec::new(),
@@ -214,11 +218,16 @@ impl Structure {
             };
             return (x + (mx - x) * k, y + (my - y) * k);
         }
+        let max_shift = if level > 1 {
+            self.upper_max_shift_mm
+        } else {
+            MAX_GAP_SHIFT_MM
+        };
         for f in misspaced {
             let d = (x - f.x_mm).hypot(y - f.y_mm);
             if d > 1e-6 {
                 // Negative: towards a neighbour too far.
-                let shift = (want - d).clamp(-MAX_GAP_SHIFT_MM, MAX_GAP_SHIFT_MM);
+                let shift = (want - d).clamp(-MAX_GAP_SHIFT_MM, max_shift);
                 x += (x - f.x_mm) / d * shift;
                 y += (y - f.y_mm) / d * shift;
             }
@@ -332,6 +341,14 @@ impl Structure {
         })
     }
 
+    /// Whether slot `i` carries a block of a slot above it, by what `filled` knew.
+    fn covered(&self, i: usize, filled: &[Option<Filled>]) -> bool {
+        self.slots
+            .iter()
+            .zip(filled)
+            .any(|(s, f)| f.is_some() && s.supports.contains(&i))
+    }
+
     /// Whether a block seen is at or over any slot's footprint (part of, or in the way of,
     /// the structure).
     fn in_footprint(&self, b: &SeenBlock) -> bool {
@@ -368,11 +385,18 @@ impl Structure {
                 // In a row of touching blocks the colours split one top face, and a block is
                 // seen with a low confidence a few millimetres off where it stands: seen that
                 // near where it stood before, it is the same block, not moved (else a block
-                // rightly put down is taken out again, and the levels on it with it).
+                // rightly put down is taken out again, and the levels on it with it). So is
+                // a block with blocks on it, however surely seen: it cannot have gone far
+                // without them, and beside the base, where the arm at the look pose hides
+                // part of it, a look sees its visible part ten millimetres off.
                 let unmoved = before.get(i).copied().flatten().filter(|f| {
+                    let covered = self.covered(i, &before)
+                        || p.blocks
+                            .iter()
+                            .any(|o| o.level > level && o.distance_xy(f.x_mm, f.y_mm) < BLOCK_MM);
                     !fits
                         && f.color == b.color
-                        && b.confidence < UNSURE_CONFIDENCE
+                        && (b.confidence < UNSURE_CONFIDENCE || covered)
                         && b.distance_xy(f.x_mm, f.y_mm) < UNSURE_DRIFT_MM
                 });
                 // A block newly in a bottom-row slot must keep its gaps too (checked only
@@ -579,6 +603,11 @@ impl Structure {
             ok[i] = self.filled[i].is_some() && self.slots[i].supports.iter().all(|&k| ok[k]);
         }
         self.alternatives.clear();
+        // Built: a block still in a kept-clear area no longer matters, and moving it could
+        // only knock into what stands.
+        if ok.iter().all(|&o| o) {
+            return Ok(None);
+        }
         let wrong = self.wrong_here(p, &ok);
         if let Some((&b, others)) = wrong.split_first() {
             // The others are parked first if this one cannot be reached.
@@ -940,6 +969,80 @@ mod tests {
         let mut plain = wall();
         plain.observe(&look(vec![seen(BlockColor::Red, 287.0, 0.0, 1)]));
         assert!((plain.target_xy(1).0 - 245.0).abs() < 1e-9);
+    }
+
+    /// The 21 blocks of [`wall`] each at its slot's place, colours in turn.
+    fn built_wall() -> Vec<SeenBlock> {
+        let colors = [BlockColor::Red, BlockColor::Blue, BlockColor::Green];
+        super::super::pyramid::pyramid_slots(0.0, 185.0)
+            .iter()
+            .enumerate()
+            .map(|(k, slot)| seen(colors[k % 3], slot.x_mm, slot.y_mm, slot.level))
+            .collect()
+    }
+
+    #[test]
+    fn a_built_wall_asks_for_nothing_more_though_a_block_stands_in_its_strip() {
+        let stray = seen(BlockColor::Black, 100.0, 30.0, 1);
+        let mut unfinished = wall_with_strip();
+        let mut blocks = built_wall();
+        let top = blocks.pop().unwrap();
+        blocks.push(stray);
+        let mv = unfinished
+            .next_move(&look(blocks.clone()))
+            .unwrap()
+            .unwrap();
+        assert_eq!(
+            mv.pick.color,
+            BlockColor::Black,
+            "in the way while building"
+        );
+        let mut built = wall_with_strip();
+        blocks.push(top);
+        assert!(
+            built.next_move(&look(blocks)).unwrap().is_none(),
+            "built: done"
+        );
+        assert_eq!(built.progress(), (21, 21));
+    }
+
+    #[test]
+    fn a_block_with_blocks_on_it_seen_surely_off_keeps_its_slot() {
+        let mut s = wall();
+        let mut blocks = built_wall();
+        s.observe(&look(blocks.clone()));
+        assert_eq!(s.progress(), (21, 21));
+        // Beside the base the arm hides part of the inner column: its blocks are seen
+        // surely, 10 mm towards the base.
+        for b in blocks.iter_mut().filter(|b| b.x_mm < 130.0) {
+            b.x_mm -= 10.0;
+        }
+        s.observe(&look(blocks.clone()));
+        assert_eq!(s.progress(), (21, 21), "none taken out");
+        // The top block, with nothing on it, seen off by as much is out of its slot.
+        let top = blocks.last_mut().unwrap();
+        top.x_mm += 10.0;
+        s.observe(&look(blocks));
+        assert_eq!(s.progress(), (20, 21));
+    }
+
+    #[test]
+    fn an_upper_slot_moves_off_a_neighbour_too_close_by_up_to_its_own_limit() {
+        // Level 2 of the wall: slot 6 at 265 mm filled 6 mm inwards; slot 7 (225 mm) keeps
+        // its gap, moving 4 mm inwards by default and 6 mm with a higher limit.
+        let mut blocks: Vec<SeenBlock> = built_wall().into_iter().take(6).collect();
+        blocks.push(seen(BlockColor::Pink, 259.0, 0.0, 2));
+        let mut s = wall();
+        s.observe(&look(blocks.clone()));
+        assert!((s.target_xy(7).0 - (225.0 - MAX_GAP_SHIFT_MM)).abs() < 1e-9);
+        let mut wide = wall();
+        wide.upper_max_shift_mm = 7.0;
+        wide.observe(&look(blocks));
+        assert!(
+            (wide.target_xy(7).0 - 219.0).abs() < 1e-9,
+            "{:?}",
+            wide.target_xy(7)
+        );
     }
 
     #[test]
