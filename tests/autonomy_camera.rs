@@ -236,6 +236,22 @@ fn fingers_that_wedge_a_block_and_push_the_arm_up_are_opened_before_a_servo_trip
     assert!(!why.contains("overload"), "{why}\n{log:#?}");
 }
 
+/// On task 4's board 2 the arm, swinging to pick a relayed block up again, runs into a
+/// block on the way: the move stops and backs off the way it came before the servos stall
+/// (they tripped their overload alarm 20 ms after the descent that followed touched).
+#[test]
+fn a_move_that_runs_into_a_block_backs_off_before_a_servo_trips() {
+    let run = HeadlessRun::fault_free(TaskId::StackHigh, 2, 30.0);
+    let mut log = Vec::new();
+    let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
+    assert!(
+        log.iter().any(|t| t.contains("on the way to the block")),
+        "{log:#?}"
+    );
+    let why = o.report.abort_reason.clone().unwrap_or_default();
+    assert!(!why.contains("overload"), "{why}\n{log:#?}");
+}
+
 /// On task 5's board 14 a black block stands 100 mm from the base, where the arm at the
 /// look pose hides it, half under the bottom row's fifth slot. A block put down there comes
 /// down on it, touching it early, and lands off its place: the task looks again leaning

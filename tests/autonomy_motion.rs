@@ -353,3 +353,51 @@ fn a_block_put_down_where_the_upright_arm_hides_it_is_looked_for_leaning_aside()
     // Each found so: nothing was put down again for want of a sight of it.
     assert_eq!(o.counts.place_retries, 0, "{:#?}", o.log);
 }
+
+#[test]
+fn a_move_that_touches_an_unseen_stack_on_the_way_stops_and_backs_off() {
+    let setup = setup();
+    let run = HeadlessRun::fault_free(TaskId::PickPlace, 1, 20.0);
+    // The first block moved out to (200, 150) mm, and a stack of five black blocks the eyes
+    // do not see half way to it, where the arm swings past on its way to the block.
+    let mut layout = armlab::sim::generate(run.task, run.seed, &Default::default()).unwrap();
+    layout.blocks[0].x_mm = 200.0;
+    layout.blocks[0].y_mm = 150.0;
+    for k in 0..5 {
+        layout.blocks.push(armlab::sim::PlacedBlock {
+            colour: armlab::sim::BlockColour::Black,
+            x_mm: 100.0,
+            y_mm: 75.0,
+            z_mm: 19.0 + 38.0 * f64::from(k),
+            yaw_deg: 0.0,
+        });
+    }
+    let rig = Rig::with_layout(&setup, &run, &layout).unwrap();
+    let mut blind = |rig: &mut Rig| {
+        let mut p = oracle(rig)?;
+        p.blocks.retain(|b| b.color != BlockColor::Black);
+        Ok(p)
+    };
+    let logic = armlab::autonomy::logic_for(run.task).unwrap();
+    let o = armlab::autonomy::headless::run_logic(&setup, rig, logic, 20.0, &mut blind, |_| ())
+        .unwrap();
+    let reasons: Vec<&str> = o.log.iter().map(|t| t.reason.as_str()).collect();
+    assert!(
+        reasons
+            .iter()
+            .any(|r| r.contains("on the way to the block") && r.contains("backed off")),
+        "the move should have touched the stack: {reasons:#?}"
+    );
+    assert!(
+        !reasons.iter().any(|r| r.contains("overload")),
+        "a servo tripped: {reasons:#?}"
+    );
+    // Counted as a failed grasp: with the stack never seen, the task gives up on the block
+    // after the attempts allowed rather than driving into it for ever.
+    assert!(
+        reasons
+            .iter()
+            .any(|r| r.contains("could not grasp the red block")),
+        "{reasons:#?}"
+    );
+}

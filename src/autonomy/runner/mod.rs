@@ -134,6 +134,9 @@ fn heaviest_arm_load(t: &ArmTelemetry) -> (Joint, f64) {
         .fold((Joint::Shoulder, 0.0), |a, b| if b.1 > a.1 { b } else { a })
 }
 
+/// How many joint moves a move that touched something goes back the way it came in.
+const BACK_OFF_STEPS: usize = 4;
+
 /// Lifts straight up from the start, mm, tried as the first waypoints of a way round blocks.
 const LIFTS_BEFORE_TRANSIT_MM: [f64; 2] = [60.0, 120.0];
 
@@ -271,6 +274,9 @@ pub struct TaskRun {
     touched: Option<String>,
     /// Backing off after a touch until the load has gone.
     backing_off: bool,
+    /// Why the move to a pre-grasp pose is backing off the way it came (it touched
+    /// something on the way), once it is.
+    move_touched: Option<String>,
     /// The last descent stopped short of its access: the way up starts where it stopped.
     stopped_short: bool,
     /// The release being retreated from stopped short (it touched something on the way
@@ -332,6 +338,7 @@ impl TaskRun {
             plans_left: std::cell::Cell::new(PLANS_PER_STEP),
             touched: None,
             backing_off: false,
+            move_touched: None,
             stopped_short: false,
             released_short: false,
             way_back_to_relay: None,
@@ -920,8 +927,15 @@ impl TaskRun {
                     });
                     self.start_motions(now, ms);
                 }
+                self.guard_move(now, t);
                 if self.run_motion(now, t, out)? {
-                    self.go(State::DescendToGrasp, now, "above the block");
+                    match self.move_touched.take() {
+                        Some(why) => self.failed_grasp(
+                            now,
+                            format!("{why}: backed off the way it came, look again"),
+                        ),
+                        None => self.go(State::DescendToGrasp, now, "above the block"),
+                    }
                 }
             }
             State::DescendToGrasp => {
@@ -1159,6 +1173,48 @@ impl TaskRun {
             }
             _ => {}
         }
+    }
+
+    /// A move to a pre-grasp pose that touches something (an arm joint's load over the
+    /// contact load: a block the looks did not show where it stands) stops at once and goes
+    /// back the way it came to where the motion started, before the servos stall and trip
+    /// their overload alarm (a tenth of a second); the grasp then counts as failed.
+    fn guard_move(&mut self, now_s: f64, t: &ArmTelemetry) {
+        if self.move_touched.is_some() {
+            return;
+        }
+        let (joint, load) = heaviest_arm_load(t);
+        if load < self.cfg.grasp.contact_load {
+            return;
+        }
+        let Some(m) = self.motions.first() else {
+            return;
+        };
+        // Back through the part of the motion already run (a line as a few joint moves).
+        let dt = (now_s - self.motion_start_s).clamp(0.0, m.duration_s());
+        let kin = &self.planner.kin;
+        let mut back = Vec::new();
+        let mut from = t.present_rad();
+        for k in 1..=BACK_OFF_STEPS {
+            let at = dt * (1.0 - k as f64 / BACK_OFF_STEPS as f64);
+            let Ok(sp) = m.sample(kin, at) else {
+                break;
+            };
+            let mut to = sp.position_rad;
+            to[Joint::Grip.index()] = self.grip_rad();
+            back.push(joint_move(&from, &to, &self.max_speed, 1.0));
+            from = to;
+        }
+        if back.is_empty() {
+            let mut here = t.present_rad();
+            here[Joint::Grip.index()] = self.grip_rad();
+            back.push(joint_move(&t.present_rad(), &here, &self.max_speed, 1.0));
+        }
+        self.start_motions(now_s, back);
+        self.move_touched = Some(format!(
+            "touched something on the way to the block ({joint} load {:.0} %)",
+            load * 100.0
+        ));
     }
 
     /// The way back up an access: its straight line, or from where a descent that touched
