@@ -236,6 +236,34 @@ fn fingers_that_wedge_a_block_and_push_the_arm_up_are_opened_before_a_servo_trip
     assert!(!why.contains("overload"), "{why}\n{log:#?}");
 }
 
+/// On task 5's board 14 the second block of the bottom row comes down 2 mm beside the first
+/// (the row's planned gap). rapier's speculative contacts reach 2 mm, and the held block,
+/// tied to a palm that jitters with the servos, pushed the first one 6.6 mm along the row
+/// (to (144.3, 253.1)): a gap of 8 mm that no later look noticed, and the referee counted
+/// one level fewer. The held block now pushes only what it touches.
+#[test]
+fn a_block_put_down_beside_the_first_of_a_row_leaves_it_in_place() {
+    let run = HeadlessRun::fault_free(TaskId::Pyramid, 14, 9.0);
+    let mut log = Vec::new();
+    let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
+    assert!(
+        log.iter().any(|t| t.contains("blue placed")),
+        "the second block should be down by now: {log:#?}"
+    );
+    // Where the first (green) block was put down: slot 1, at (142.5, 246.8).
+    let green = o
+        .report
+        .blocks
+        .iter()
+        .filter(|b| b.colour == armlab::sim::BlockColour::Green)
+        .map(|b| (b.x_mm - 142.5).hypot(b.y_mm - 246.8))
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        green < 1.5,
+        "the first block is {green:.1} mm off its place\n{log:#?}"
+    );
+}
+
 /// On task 4's board 2 the arm, swinging to pick a relayed block up again, runs into a
 /// block on the way: the move stops and backs off the way it came before the servos stall
 /// (they tripped their overload alarm 20 ms after the descent that followed touched).

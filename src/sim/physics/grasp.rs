@@ -195,6 +195,7 @@ impl Physics {
         let handle = self.world.impulse_joints.insert(palm, body, joint, true);
         if let Some(c) = self.world.colliders.get_mut(collider) {
             c.set_collision_groups(held_groups());
+            c.set_active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS);
         }
         self.grasp.held = Some(Held {
             block,
@@ -212,6 +213,7 @@ impl Physics {
         if let Some(b) = self.blocks.get(h.block) {
             if let Some(c) = self.world.colliders.get_mut(b.collider) {
                 c.set_collision_groups(block_groups());
+                c.set_active_hooks(ActiveHooks::empty());
             }
             if let Some(rb) = self.world.bodies.get_mut(b.body) {
                 rb.wake_up(true);

@@ -58,6 +58,25 @@ fn continuous_pose(current: &Pose, next: Pose) -> Pose {
     }
 }
 
+/// What a held block pushes: only what it touches. rapier also solves speculative
+/// contacts, up to its prediction distance apart (2 mm at a 0.1 m length unit), and the
+/// held block, tied to a palm that jitters with the servos, pushed through them: a block
+/// coming down 2 mm beside one on the board (a pyramid's planned gap) shoved it 4-7 mm
+/// along the row. The held block's collider asks for this hook while it is held.
+struct HeldContacts;
+
+/// How far apart a held block's contact still counts, m (a tenth of a millimetre: a
+/// touch, give or take the solver's slop).
+const HELD_CONTACT_REACH_M: f32 = 1e-4;
+
+impl PhysicsHooks for HeldContacts {
+    fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
+        if let Some(m) = context.rigid_mut() {
+            m.solver_contacts.retain(|c| c.dist <= HELD_CONTACT_REACH_M);
+        }
+    }
+}
+
 /// A free block's collision groups: everything.
 fn block_groups() -> InteractionGroups {
     groups(BLOCK, BOARD | BLOCK | ARM | GRIPPER | HELD)
@@ -266,7 +285,7 @@ impl Physics {
                 rb.set_next_kinematic_position(next);
             }
         }
-        self.world.step();
+        self.world.step_with_events(&HeldContacts, &());
     }
 
     /// One physics step driven by the servos: the arm follows their true shaft angles, the
