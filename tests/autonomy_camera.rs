@@ -264,6 +264,22 @@ fn a_block_put_down_beside_the_first_of_a_row_leaves_it_in_place() {
     );
 }
 
+/// On task 5's board 13 the last block for the top lies 78 mm from the base, where the
+/// upright arm at the look pose hides it: with no block seen for the last slot, the arm looks
+/// again leaning aside, finds it and finishes the pyramid (it gave up there).
+#[test]
+fn the_last_block_beside_the_base_is_found_leaning_aside_before_giving_up() {
+    let run = HeadlessRun::fault_free(TaskId::Pyramid, 13, 200.0);
+    let mut log = Vec::new();
+    let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
+    assert!(
+        log.iter()
+            .any(|t| t.contains("no block left to put in slot 21 of 21: looking again")),
+        "{log:#?}"
+    );
+    assert!(o.report.success, "{:?}\n{log:#?}", o.report.abort_reason);
+}
+
 /// On task 4's board 2 the arm, swinging to pick a relayed block up again, runs into a
 /// block on the way: the move stops and backs off the way it came before the servos stall
 /// (they tripped their overload alarm 20 ms after the descent that followed touched).

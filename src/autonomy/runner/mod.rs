@@ -903,6 +903,13 @@ impl TaskRun {
                         let why = format!("the {c:?} block is not seen").to_lowercase();
                         self.look_leaning(now, percept, State::Detect, &why);
                     }
+                    // The last block may stand where the upright arm hides it (beside the
+                    // base): look leaning aside before giving up.
+                    Err(e @ TaskError::NoneLeft(..))
+                        if self.extra_looks < LEANING_LOOKS_DEG.len() =>
+                    {
+                        self.look_leaning(now, percept, State::Detect, &e.to_string());
+                    }
                     Err(e) => {
                         self.go(State::Aborted, now, e.to_string());
                     }

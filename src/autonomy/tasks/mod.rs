@@ -59,6 +59,9 @@ pub enum TaskError {
     /// A block the task needs is not seen.
     #[error("the {0:?} block is not seen on the board")]
     Missing(BlockColor),
+    /// No block seen is left for a slot that takes any colour (slot number, slots in all).
+    #[error("no block left to put in slot {0} of {1}")]
+    NoneLeft(usize, usize),
     /// No free place on the board for a block.
     #[error("no free spot on the board to put the {0:?} block down")]
     NoRoom(BlockColor),

@@ -705,11 +705,7 @@ impl Structure {
                 match stack_top {
                     Some(b) => self.park(p, b, "unstack").map(Some),
                     None if slot.color.is_some() => Err(TaskError::Missing(color)),
-                    None => Err(TaskError::Other(format!(
-                        "no block left to put in slot {} of {}",
-                        target + 1,
-                        self.slots.len()
-                    ))),
+                    None => Err(TaskError::NoneLeft(target + 1, self.slots.len())),
                 }
             }
         }
