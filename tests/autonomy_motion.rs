@@ -111,6 +111,26 @@ fn task_5_with_exact_eyes() {
     assert!(o.report.success && o.report.sim_s < 210.0, "{}", o.report);
 }
 
+/// Runs `run`'s task on `layout` for up to `max_s` simulated seconds with exact eyes that
+/// do not see the black blocks; the reasons of its transitions.
+fn reasons_blind_to_black(
+    setup: &HeadlessSetup,
+    run: &HeadlessRun,
+    layout: &armlab::sim::Layout,
+    max_s: f64,
+) -> Vec<String> {
+    let rig = Rig::with_layout(setup, run, layout).unwrap();
+    let mut blind = |rig: &mut Rig| {
+        let mut p = oracle(rig)?;
+        p.blocks.retain(|b| b.color != BlockColor::Black);
+        Ok(p)
+    };
+    let logic = armlab::autonomy::logic_for(run.task).unwrap();
+    let o = armlab::autonomy::headless::run_logic(setup, rig, logic, max_s, &mut blind, |_| ())
+        .unwrap();
+    o.log.into_iter().map(|t| t.reason).collect()
+}
+
 #[test]
 fn a_descent_that_touches_an_unseen_block_stops_and_lets_go_there_without_a_servo_fault() {
     let setup = setup();
@@ -128,16 +148,7 @@ fn a_descent_that_touches_an_unseen_block_stops_and_lets_go_there_without_a_serv
         z_mm: 19.0,
         yaw_deg: first.yaw_deg,
     });
-    let rig = Rig::with_layout(&setup, &run, &layout).unwrap();
-    let mut blind = |rig: &mut Rig| {
-        let mut p = oracle(rig)?;
-        p.blocks.retain(|b| b.color != BlockColor::Black);
-        Ok(p)
-    };
-    let logic = armlab::autonomy::logic_for(run.task).unwrap();
-    let o = armlab::autonomy::headless::run_logic(&setup, rig, logic, 60.0, &mut blind, |_| ())
-        .unwrap();
-    let reasons: Vec<&str> = o.log.iter().map(|t| t.reason.as_str()).collect();
+    let reasons = reasons_blind_to_black(&setup, &run, &layout, 60.0);
     assert!(
         reasons
             .iter()
@@ -372,16 +383,7 @@ fn a_move_that_touches_an_unseen_stack_on_the_way_stops_and_backs_off() {
             yaw_deg: 0.0,
         });
     }
-    let rig = Rig::with_layout(&setup, &run, &layout).unwrap();
-    let mut blind = |rig: &mut Rig| {
-        let mut p = oracle(rig)?;
-        p.blocks.retain(|b| b.color != BlockColor::Black);
-        Ok(p)
-    };
-    let logic = armlab::autonomy::logic_for(run.task).unwrap();
-    let o = armlab::autonomy::headless::run_logic(&setup, rig, logic, 20.0, &mut blind, |_| ())
-        .unwrap();
-    let reasons: Vec<&str> = o.log.iter().map(|t| t.reason.as_str()).collect();
+    let reasons = reasons_blind_to_black(&setup, &run, &layout, 20.0);
     assert!(
         reasons
             .iter()
