@@ -2,7 +2,7 @@
 //! Tasks seen through the simulated camera and the detector, as `armlab task N --headless`
 //! runs them.
 
-use armlab::autonomy::headless::{HeadlessRun, HeadlessSetup, run_headless};
+use armlab::autonomy::headless::{HeadlessOutcome, HeadlessRun, HeadlessSetup, run_headless};
 use armlab::config::ArmConfig;
 use armlab::sim::TaskId;
 use std::path::PathBuf;
@@ -28,14 +28,21 @@ fn look_at(seed: u64, blocks: Vec<armlab::sim::PlacedBlock>) -> armlab::autonomy
     rig.look().unwrap()
 }
 
+/// Runs `task` on board `seed` headless through the camera for up to `max_s` simulated
+/// seconds; the outcome and the progress lines.
+fn run_logged(task: TaskId, seed: u64, max_s: f64) -> (HeadlessOutcome, Vec<String>) {
+    let run = HeadlessRun::fault_free(task, seed, max_s);
+    let mut log = Vec::new();
+    let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
+    (o, log)
+}
+
 /// Task 2, seed 6: the green block stands 79 mm from the base, where the arm standing up at
 /// the look pose hides it from the camera; the task looks again with the arm leaning aside,
 /// finds it and succeeds.
 #[test]
 fn a_block_the_arm_hides_is_found_by_looking_again_leaning_aside() {
-    let run = HeadlessRun::fault_free(TaskId::PickStack, 6, 120.0);
-    let mut log = Vec::new();
-    let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
+    let (o, log) = run_logged(TaskId::PickStack, 6, 120.0);
     assert!(
         log.iter()
             .any(|t| t.contains("green block is not seen: looking again")),
@@ -224,9 +231,7 @@ fn a_block_on_a_row_that_reaches_the_arm_is_seen() {
 /// takes another way.)
 #[test]
 fn fingers_that_wedge_a_block_and_push_the_arm_up_are_opened_before_a_servo_trips() {
-    let run = HeadlessRun::fault_free(TaskId::Pyramid, 29, 36.0);
-    let mut log = Vec::new();
-    let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
+    let (o, log) = run_logged(TaskId::Pyramid, 29, 36.0);
     assert!(
         log.iter()
             .any(|t| t.contains("closing the fingers pushed the arm")),
@@ -243,9 +248,7 @@ fn fingers_that_wedge_a_block_and_push_the_arm_up_are_opened_before_a_servo_trip
 /// one level fewer. The held block now pushes only what it touches.
 #[test]
 fn a_block_put_down_beside_the_first_of_a_row_leaves_it_in_place() {
-    let run = HeadlessRun::fault_free(TaskId::Pyramid, 14, 9.0);
-    let mut log = Vec::new();
-    let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
+    let (o, log) = run_logged(TaskId::Pyramid, 14, 9.0);
     assert!(
         log.iter().any(|t| t.contains("blue placed")),
         "the second block should be down by now: {log:#?}"
@@ -269,9 +272,7 @@ fn a_block_put_down_beside_the_first_of_a_row_leaves_it_in_place() {
 /// again leaning aside, finds it and finishes the pyramid (it gave up there).
 #[test]
 fn the_last_block_beside_the_base_is_found_leaning_aside_before_giving_up() {
-    let run = HeadlessRun::fault_free(TaskId::Pyramid, 13, 200.0);
-    let mut log = Vec::new();
-    let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
+    let (o, log) = run_logged(TaskId::Pyramid, 13, 200.0);
     assert!(
         log.iter()
             .any(|t| t.contains("no block left to put in slot 21 of 21: looking again")),
@@ -285,9 +286,7 @@ fn the_last_block_beside_the_base_is_found_leaning_aside_before_giving_up() {
 /// (they tripped their overload alarm 20 ms after the descent that followed touched).
 #[test]
 fn a_move_that_runs_into_a_block_backs_off_before_a_servo_trips() {
-    let run = HeadlessRun::fault_free(TaskId::StackHigh, 2, 30.0);
-    let mut log = Vec::new();
-    let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
+    let (o, log) = run_logged(TaskId::StackHigh, 2, 30.0);
     assert!(
         log.iter().any(|t| t.contains("on the way to the block")),
         "{log:#?}"
@@ -305,9 +304,7 @@ fn a_move_that_runs_into_a_block_backs_off_before_a_servo_trips() {
 /// unseen in the way).
 #[test]
 fn a_block_the_arm_hides_under_a_slot_is_found_leaning_aside_and_cleared() {
-    let run = HeadlessRun::fault_free(TaskId::Pyramid, 14, 45.0);
-    let mut log = Vec::new();
-    let o = run_headless(&setup(), &run, |t| log.push(t.to_string())).unwrap();
+    let (o, log) = run_logged(TaskId::Pyramid, 14, 45.0);
     let leaning = log
         .iter()
         .position(|t| t.contains("landed on something off its place: looking again"))

@@ -111,6 +111,14 @@ fn task_5_with_exact_eyes() {
     assert!(o.report.success && o.report.sim_s < 210.0, "{}", o.report);
 }
 
+/// Fails if any transition's reason tells of a servo's overload alarm.
+fn assert_no_servo_fault(reasons: &[String]) {
+    assert!(
+        !reasons.iter().any(|r| r.contains("overload")),
+        "a servo tripped: {reasons:#?}"
+    );
+}
+
 /// Runs `run`'s task on `layout` for up to `max_s` simulated seconds with exact eyes that
 /// do not see the black blocks; the reasons of its transitions.
 fn reasons_blind_to_black(
@@ -155,10 +163,7 @@ fn a_descent_that_touches_an_unseen_block_stops_and_lets_go_there_without_a_serv
             .any(|r| r.contains("touched") && r.contains("letting go there")),
         "the first release should have touched the unseen block: {reasons:#?}"
     );
-    assert!(
-        !reasons.iter().any(|r| r.contains("overload")),
-        "a servo tripped: {reasons:#?}"
-    );
+    assert_no_servo_fault(&reasons);
 }
 
 #[test]
@@ -390,10 +395,7 @@ fn a_move_that_touches_an_unseen_stack_on_the_way_stops_and_backs_off() {
             .any(|r| r.contains("on the way to the block") && r.contains("backed off")),
         "the move should have touched the stack: {reasons:#?}"
     );
-    assert!(
-        !reasons.iter().any(|r| r.contains("overload")),
-        "a servo tripped: {reasons:#?}"
-    );
+    assert_no_servo_fault(&reasons);
     // Counted as a failed grasp: with the stack never seen, the task gives up on the block
     // after the attempts allowed rather than driving into it for ever.
     assert!(

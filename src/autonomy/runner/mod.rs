@@ -1213,9 +1213,11 @@ impl TaskRun {
             from = to;
         }
         if back.is_empty() {
-            let mut here = t.present_rad();
+            // No sample of the motion to go back to: hold where it stands (`from`, still the
+            // present pose).
+            let mut here = from;
             here[Joint::Grip.index()] = self.grip_rad();
-            back.push(joint_move(&t.present_rad(), &here, &self.max_speed, 1.0));
+            back.push(joint_move(&from, &here, &self.max_speed, 1.0));
         }
         self.start_motions(now_s, back);
         self.move_touched = Some(format!(
