@@ -4,7 +4,7 @@
 #   make test   formatting, lints, and every test
 CARGO ?= cargo
 
-.PHONY: run test deps test-deps build bench fmt clean
+.PHONY: run test deps test-deps build bench fmt clean check-behaviour
 
 deps:
 	@bash scripts/install-deps.sh
@@ -21,8 +21,8 @@ run: build
 
 test: test-deps
 	$(CARGO) fmt --check
-	$(CARGO) clippy --all-targets -- -D warnings
-	ARMLAB_REQUIRE_TMUX=1 ARMLAB_REQUIRE_SDK=1 $(CARGO) test
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	ARMLAB_REQUIRE_TMUX=1 ARMLAB_REQUIRE_SDK=1 $(CARGO) test --workspace
 
 bench: deps
 	$(CARGO) bench
@@ -32,3 +32,7 @@ fmt:
 
 clean:
 	$(CARGO) clean
+
+# A refactor keeps behaviour: the headless reports against tests/behaviour/baseline/.
+check-behaviour: deps
+	bash scripts/check-behaviour.sh

@@ -10,7 +10,7 @@ use armlab::autonomy::planner::Planner;
 use armlab::autonomy::{Percept, SeenBlock};
 use armlab::config::ArmConfig;
 use armlab::kinematics::{Elbow, Target};
-use armlab::vision::BlockColor;
+use armlab::vision::BlockColour;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
@@ -21,7 +21,7 @@ fn board() -> Percept {
             let a = f64::from(k) * std::f64::consts::PI / 4.0;
             let level = if k % 4 == 0 { 2 } else { 1 };
             SeenBlock {
-                color: BlockColor::ALL[k as usize],
+                color: BlockColour::ALL[k as usize],
                 x_mm: 150.0 * a.cos(),
                 y_mm: 150.0 * a.sin(),
                 top_z_mm: 38.0 * f64::from(level),
@@ -77,7 +77,7 @@ fn blocked_pick(c: &mut Criterion) {
         kin: arm.kinematics(),
         finger_past_tip_mm: 15.0,
     };
-    let at = |color: BlockColor, x_mm: f64, y_mm: f64, level: u8| SeenBlock {
+    let at = |color: BlockColour, x_mm: f64, y_mm: f64, level: u8| SeenBlock {
         color,
         x_mm,
         y_mm,
@@ -86,13 +86,13 @@ fn blocked_pick(c: &mut Criterion) {
         level,
         confidence: 1.0,
     };
-    let target = at(BlockColor::Red, 200.0, 0.0, 1);
+    let target = at(BlockColour::Red, 200.0, 0.0, 1);
     let mut blocks = vec![target];
     for level in 1..=3 {
-        blocks.push(at(BlockColor::Blue, 200.0, 39.0, level));
-        blocks.push(at(BlockColor::Green, 200.0, -39.0, level));
-        blocks.push(at(BlockColor::Pink, 161.0, 0.0, level));
-        blocks.push(at(BlockColor::Black, 239.0, 0.0, level));
+        blocks.push(at(BlockColour::Blue, 200.0, 39.0, level));
+        blocks.push(at(BlockColour::Green, 200.0, -39.0, level));
+        blocks.push(at(BlockColour::Pink, 161.0, 0.0, level));
+        blocks.push(at(BlockColour::Black, 239.0, 0.0, level));
     }
     let p = Percept {
         time_s: 0.0,
@@ -100,7 +100,7 @@ fn blocked_pick(c: &mut Criterion) {
     };
     let heights: Vec<f64> = (1..=11).rev().map(|k| f64::from(k) * 10.0).collect();
     let tip = nalgebra::Vector3::new(200.0, 0.0, 19.0);
-    let lifted = |s: &SeenBlock| s.color == BlockColor::Red;
+    let lifted = |s: &SeenBlock| s.color == BlockColour::Red;
     let search = || {
         planner.access(
             "the red block",

@@ -2,8 +2,8 @@
 //! Tasks seen through the simulated camera and the detector, as `armlab task N --headless`
 //! runs them.
 
-use armlab::autonomy::headless::{HeadlessOutcome, HeadlessRun, HeadlessSetup, run_headless};
 use armlab::config::ArmConfig;
+use armlab::rig::headless::{HeadlessOutcome, HeadlessRun, HeadlessSetup, run_headless};
 use armlab::sim::TaskId;
 use std::path::PathBuf;
 
@@ -15,7 +15,7 @@ fn setup() -> HeadlessSetup {
 /// One look through the simulated camera and the detector at `blocks` laid out on the
 /// pyramid's board (layout seed `seed`), the arm standing at its start pose.
 fn look_at(seed: u64, blocks: Vec<armlab::sim::PlacedBlock>) -> armlab::autonomy::Percept {
-    use armlab::autonomy::headless::Rig;
+    use armlab::rig::headless::Rig;
     let run = HeadlessRun::fault_free(TaskId::Pyramid, seed, 10.0);
     let layout = armlab::sim::Layout {
         task: Some(TaskId::Pyramid),

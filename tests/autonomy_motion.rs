@@ -5,12 +5,12 @@
 
 #![allow(clippy::unwrap_used)]
 
-use armlab::autonomy::headless::{HeadlessRun, HeadlessSetup, Rig, run_headless_with_eyes};
 use armlab::autonomy::{Percept, SeenBlock};
 use armlab::clock::Clock;
 use armlab::config::ArmConfig;
+use armlab::rig::headless::{HeadlessRun, HeadlessSetup, Rig, run_headless_with_eyes};
 use armlab::sim::TaskId;
-use armlab::vision::BlockColor;
+use armlab::vision::BlockColour;
 use std::path::PathBuf;
 
 fn setup() -> HeadlessSetup {
@@ -35,7 +35,7 @@ fn oracle(rig: &mut Rig) -> Result<Percept, String> {
             let c = b.centre();
             let level = ((c.z - 19.0) / 38.0).round().max(0.0) as u8 + 1;
             SeenBlock {
-                color: BlockColor::ALL[b.colour as usize],
+                color: BlockColour::ALL[b.colour as usize],
                 x_mm: c.x,
                 y_mm: c.y,
                 top_z_mm: c.z + 19.0,
@@ -69,7 +69,7 @@ fn shaded_beside_the_base(rig: &mut Rig, shaded: bool) -> Result<Percept, String
     Ok(p)
 }
 
-fn run(task: TaskId, seed: u64) -> armlab::autonomy::headless::HeadlessOutcome {
+fn run(task: TaskId, seed: u64) -> armlab::rig::headless::HeadlessOutcome {
     let run = HeadlessRun::fault_free(task, seed, 400.0);
     run_headless_with_eyes(&setup(), &run, &mut oracle, |t| eprintln!("{t}")).unwrap()
 }
@@ -130,12 +130,11 @@ fn reasons_blind_to_black(
     let rig = Rig::with_layout(setup, run, layout).unwrap();
     let mut blind = |rig: &mut Rig| {
         let mut p = oracle(rig)?;
-        p.blocks.retain(|b| b.color != BlockColor::Black);
+        p.blocks.retain(|b| b.color != BlockColour::Black);
         Ok(p)
     };
     let logic = armlab::autonomy::logic_for(run.task).unwrap();
-    let o = armlab::autonomy::headless::run_logic(setup, rig, logic, max_s, &mut blind, |_| ())
-        .unwrap();
+    let o = armlab::rig::headless::run_logic(setup, rig, logic, max_s, &mut blind, |_| ()).unwrap();
     o.log.into_iter().map(|t| t.reason).collect()
 }
 

@@ -6,13 +6,13 @@
 #![allow(clippy::unwrap_used)]
 
 use armlab::arm::{ArmCommand, TickHook};
-use armlab::autonomy::headless::{HeadlessRun, HeadlessSetup, Rig, run_headless};
 use armlab::autonomy::pilot::{Eyes, Pilot, PilotEvent, PilotRequest};
 use armlab::autonomy::{Percept, SeenBlock, State};
 use armlab::clock::Clock;
 use armlab::config::ArmConfig;
+use armlab::rig::headless::{HeadlessRun, HeadlessSetup, Rig, run_headless};
 use armlab::sim::{SharedWorld, TaskId};
-use armlab::vision::BlockColor;
+use armlab::vision::BlockColour;
 use std::path::PathBuf;
 use std::sync::mpsc;
 
@@ -33,7 +33,7 @@ impl Eyes for Exact {
             .map(|b| {
                 let c = b.centre();
                 SeenBlock {
-                    color: BlockColor::ALL[b.colour as usize],
+                    color: BlockColour::ALL[b.colour as usize],
                     x_mm: c.x,
                     y_mm: c.y,
                     top_z_mm: c.z + 19.0,

@@ -5,11 +5,11 @@
 
 #![allow(clippy::unwrap_used)]
 
-use armlab::autonomy::headless::HeadlessSetup;
-use armlab::autonomy::repeat::run_repeat;
 use armlab::autonomy::teach::{GripState, ReplaySpeed, TaughtPath, Waypoint, path_csv};
 use armlab::config::ArmConfig;
 use armlab::kinematics::{Elbow, Target};
+use armlab::rig::headless::HeadlessSetup;
+use armlab::rig::repeat::run_repeat;
 use armlab::sim::{LayoutRules, TaskId, generate};
 use std::path::PathBuf;
 

@@ -17,7 +17,7 @@ use armlab::tui::screen::Screen;
 use armlab::tui::theme::Theme;
 use armlab::tui::view;
 use armlab::tui::vision_setup::VisionSetup;
-use armlab::vision::{BlockColor, Frame};
+use armlab::vision::{BlockColour, Frame};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers, MouseButton, MouseEvent, MouseEventKind};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -353,7 +353,7 @@ fn vision_screen_outlines_and_lists_the_blocks() {
 #[test]
 fn hsv_keys_move_bounds_and_save_asks_for_colors_toml() {
     let mut a = app_on(Screen::Hsv, 120, 40, GraphicsMode::Ascii);
-    assert_eq!(a.hsv.colour, BlockColor::Red);
+    assert_eq!(a.hsv.colour, BlockColour::Red);
     let red = *a.hsv_range().unwrap();
     a.update(key(KeyCode::Right));
     assert_eq!(a.hsv_range().unwrap().lo[0], (red.lo[0] + 1) % 180);
@@ -364,7 +364,7 @@ fn hsv_keys_move_bounds_and_save_asks_for_colors_toml() {
     for _ in 0..4 {
         a.update(ch('c'));
     }
-    assert_eq!(a.hsv.colour, BlockColor::Blue);
+    assert_eq!(a.hsv.colour, BlockColour::Blue);
     with_pictures(&mut a);
     let kept_before = match a.preview.as_ref().unwrap().mask.as_ref().unwrap() {
         Ok(m) => m.kept_px,

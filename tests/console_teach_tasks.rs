@@ -12,13 +12,13 @@
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)]
 
 use armlab::arm::{ArmCommand, ArmTelemetry};
-use armlab::autonomy::headless::{HeadlessRun, HeadlessSetup, Rig};
 use armlab::autonomy::pilot::{Eyes, Pilot, PilotEvent, PilotRequest};
 use armlab::autonomy::teach::TaughtPath;
 use armlab::autonomy::{Percept, SeenBlock};
 use armlab::clock::Clock;
 use armlab::config::{ArmConfig, atomic_write};
 use armlab::kinematics::Joint;
+use armlab::rig::headless::{HeadlessRun, HeadlessSetup, Rig};
 use armlab::sim::{RefereeRules, RunFacts, SharedWorld, TaskId, referee};
 use armlab::tui::app::{App, Effect, Msg, Saved, SimRequest};
 use armlab::tui::effects::list_paths;
@@ -26,7 +26,7 @@ use armlab::tui::screen::Screen;
 use armlab::tui::theme::Theme;
 use armlab::tui::view;
 use armlab::tui::vision_setup::VisionSetup;
-use armlab::vision::BlockColor;
+use armlab::vision::BlockColour;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -50,7 +50,7 @@ impl Eyes for Exact {
             .map(|b| {
                 let c = b.centre();
                 SeenBlock {
-                    color: BlockColor::ALL[b.colour as usize],
+                    color: BlockColour::ALL[b.colour as usize],
                     x_mm: c.x,
                     y_mm: c.y,
                     top_z_mm: c.z + 19.0,

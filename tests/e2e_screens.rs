@@ -312,7 +312,7 @@ fn tune_a_threshold_see_the_mask_and_save_it() {
     let after = std::fs::read_to_string(&path).unwrap();
     let c = ColorsConfig::load(&path).unwrap();
     assert_eq!(
-        c.ranges(armlab::vision::BlockColor::Blue)[0].lo,
+        c.ranges(armlab::vision::BlockColour::Blue)[0].lo,
         [95, 100, 60]
     );
     let changed: Vec<(&str, &str)> = before

@@ -9,7 +9,7 @@
 
 use armlab::vision::source::read_pair;
 use armlab::vision::{
-    BlockColor, BoardRegion, CameraCalibration, ColorsConfig, Detection, Detector, Frame,
+    BlockColour, BoardRegion, CameraCalibration, ColorsConfig, Detection, Detector, Frame,
 };
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -61,7 +61,7 @@ struct Labels {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Label {
-    color: BlockColor,
+    color: BlockColour,
     pixel: [f64; 2],
     level: u8,
 }
@@ -155,8 +155,8 @@ fn assert_plausible(found: &[Detection]) {
 fn ex0_gives_exactly_its_eight_blocks() {
     let Some(dir) = frames_dir() else { return };
     let found = detector().detect(&frame(&dir, "ex0")).unwrap();
-    let colours: Vec<BlockColor> = found.iter().map(|d| d.color).collect();
-    assert_eq!(colours, BlockColor::ALL.to_vec(), "{found:?}");
+    let colours: Vec<BlockColour> = found.iter().map(|d| d.color).collect();
+    assert_eq!(colours, BlockColour::ALL.to_vec(), "{found:?}");
     let s = score(&found, &labels("ex0"));
     assert_eq!((s.true_pos, s.detections, s.labels), (8, 8, 8), "{s:?}");
     assert!(found.iter().all(|d| d.level == 1));

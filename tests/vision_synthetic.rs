@@ -9,7 +9,7 @@
 
 use armlab::vision::affine::Affine2;
 use armlab::vision::{
-    BlockColor, BoardRegion, CameraCalibration, CameraPose, ColorsConfig, Detection, Detector,
+    BlockColour, BoardRegion, CameraCalibration, CameraPose, ColorsConfig, Detection, Detector,
     FoundBy, Frame, Intrinsics, m_to_raw_depth,
 };
 use opencv::core::{Mat, Scalar, Vec3b};
@@ -42,7 +42,7 @@ struct Stack {
     x_mm: f64,
     y_mm: f64,
     yaw_rad: f64,
-    colors: Vec<BlockColor>,
+    colors: Vec<BlockColour>,
     /// Half the footprint along the box's own x and y, mm.
     half_mm: [f64; 2],
     /// Height of each block, mm.
@@ -52,7 +52,7 @@ struct Stack {
 }
 
 impl Stack {
-    fn blocks(x_mm: f64, y_mm: f64, yaw_rad: f64, colors: Vec<BlockColor>) -> Stack {
+    fn blocks(x_mm: f64, y_mm: f64, yaw_rad: f64, colors: Vec<BlockColour>) -> Stack {
         Stack {
             x_mm,
             y_mm,
@@ -68,16 +68,16 @@ impl Stack {
 const BLOCK_MM: f64 = 38.0;
 
 /// Typical HSV of each colour on the real frames (OpenCV units).
-fn hsv_of(c: BlockColor) -> [u8; 3] {
+fn hsv_of(c: BlockColour) -> [u8; 3] {
     match c {
-        BlockColor::Black => [140, 60, 35],
-        BlockColor::Red => [177, 190, 160],
-        BlockColor::Orange => [13, 235, 200],
-        BlockColor::Yellow => [26, 230, 250],
-        BlockColor::Green => [60, 90, 120],
-        BlockColor::Blue => [113, 155, 150],
-        BlockColor::Violet => [157, 120, 120],
-        BlockColor::Pink => [172, 180, 215],
+        BlockColour::Black => [140, 60, 35],
+        BlockColour::Red => [177, 190, 160],
+        BlockColour::Orange => [13, 235, 200],
+        BlockColour::Yellow => [26, 230, 250],
+        BlockColour::Green => [60, 90, 120],
+        BlockColour::Blue => [113, 155, 150],
+        BlockColour::Violet => [157, 120, 120],
+        BlockColour::Pink => [172, 180, 215],
     }
 }
 
@@ -217,7 +217,7 @@ fn scene(rng: &mut Rng) -> Vec<Stack> {
             _ => 3,
         };
         let colors = (0..height)
-            .map(|_| BlockColor::ALL[(rng.next() % 8) as usize])
+            .map(|_| BlockColour::ALL[(rng.next() % 8) as usize])
             .collect();
         stacks.push(Stack::blocks(x, y, rng.range(-0.78, 0.78), colors));
     }
@@ -294,27 +294,27 @@ fn the_arm_and_what_it_holds_are_not_blocks() {
     let (calib, _, det) = setup();
     // An arm reaching out along +x from the base, 120 mm up, holding a red block at its end,
     // and two blocks on the board.
-    let mut arm = Stack::blocks(90.0, 0.0, 0.0, vec![BlockColor::Black]);
+    let mut arm = Stack::blocks(90.0, 0.0, 0.0, vec![BlockColour::Black]);
     arm.half_mm = [110.0, 22.0];
     arm.block_h_mm = 120.0;
-    let held = Stack::blocks(190.0, 0.0, 0.0, vec![BlockColor::Red; 4]);
+    let held = Stack::blocks(190.0, 0.0, 0.0, vec![BlockColour::Red; 4]);
     let blocks = vec![
-        Stack::blocks(-150.0, 120.0, 0.2, vec![BlockColor::Green]),
+        Stack::blocks(-150.0, 120.0, 0.2, vec![BlockColour::Green]),
         Stack::blocks(
             60.0,
             -200.0,
             -0.3,
-            vec![BlockColor::Blue, BlockColor::Yellow],
+            vec![BlockColour::Blue, BlockColour::Yellow],
         ),
     ];
     let mut scene = blocks.clone();
     scene.push(arm);
     scene.push(held);
     let found = det.detect(&render(&calib, &scene, &mut Rng(3))).unwrap();
-    let got: Vec<(BlockColor, u8)> = found.iter().map(|d| (d.color, d.level)).collect();
+    let got: Vec<(BlockColour, u8)> = found.iter().map(|d| (d.color, d.level)).collect();
     assert_eq!(
         got,
-        vec![(BlockColor::Yellow, 2), (BlockColor::Green, 1)],
+        vec![(BlockColour::Yellow, 2), (BlockColour::Green, 1)],
         "{found:?}"
     );
 }
@@ -323,8 +323,8 @@ fn the_arm_and_what_it_holds_are_not_blocks() {
 fn touching_blocks_of_two_colours_are_two_blocks() {
     let (calib, _, det) = setup();
     let scene = vec![
-        Stack::blocks(120.0, 80.0, 0.0, vec![BlockColor::Orange]),
-        Stack::blocks(158.5, 80.0, 0.0, vec![BlockColor::Violet]),
+        Stack::blocks(120.0, 80.0, 0.0, vec![BlockColour::Orange]),
+        Stack::blocks(158.5, 80.0, 0.0, vec![BlockColour::Violet]),
     ];
     let found = det.detect(&render(&calib, &scene, &mut Rng(4))).unwrap();
     assert_eq!(found.len(), 2, "{found:?}");
@@ -339,11 +339,11 @@ fn touching_blocks_of_two_colours_are_two_blocks() {
 fn a_block_of_no_known_colour_is_still_found_with_low_confidence() {
     let (calib, _, det) = setup();
     // Pale cyan-grey: inside no colour's thresholds.
-    let mut odd = Stack::blocks(-100.0, -150.0, 0.4, vec![BlockColor::Green]);
+    let mut odd = Stack::blocks(-100.0, -150.0, 0.4, vec![BlockColour::Green]);
     odd.hsv = Some([90, 30, 150]);
     let scene = vec![
         odd,
-        Stack::blocks(150.0, 150.0, 0.0, vec![BlockColor::Pink]),
+        Stack::blocks(150.0, 150.0, 0.0, vec![BlockColour::Pink]),
     ];
     let found = det.detect(&render(&calib, &scene, &mut Rng(5))).unwrap();
     assert_eq!(found.len(), 2, "{found:?}");
@@ -353,7 +353,7 @@ fn a_block_of_no_known_colour_is_still_found_with_low_confidence() {
         .expect("the odd block, found by depth alone");
     assert!((guess.world_mm[0] + 100.0).abs() < 5.0 && (guess.world_mm[1] + 150.0).abs() < 5.0);
     assert!(guess.confidence < 0.5, "{guess:?}");
-    let pink = found.iter().find(|d| d.color == BlockColor::Pink).unwrap();
+    let pink = found.iter().find(|d| d.color == BlockColour::Pink).unwrap();
     assert_eq!(pink.found_by, FoundBy::DepthAndColor);
     assert!(pink.confidence > 0.7, "{pink:?}");
 }
@@ -363,9 +363,9 @@ fn without_depth_the_paper_detector_finds_blocks_by_colour() {
     // An RGB-only camera: no depth reading anywhere.
     let (calib, _, det) = setup();
     let scene = vec![
-        Stack::blocks(-120.0, 100.0, 0.3, vec![BlockColor::Red]),
-        Stack::blocks(140.0, -90.0, -0.2, vec![BlockColor::Blue]),
-        Stack::blocks(100.0, 170.0, 0.0, vec![BlockColor::Yellow]),
+        Stack::blocks(-120.0, 100.0, 0.3, vec![BlockColour::Red]),
+        Stack::blocks(140.0, -90.0, -0.2, vec![BlockColour::Blue]),
+        Stack::blocks(100.0, 170.0, 0.0, vec![BlockColour::Yellow]),
     ];
     let mut frame = render(&calib, &scene, &mut Rng(6));
     frame.depth_raw.iter_mut().for_each(|d| *d = 0);

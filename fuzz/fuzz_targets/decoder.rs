@@ -4,7 +4,7 @@
 //! same instruction.
 #![no_main]
 
-use armlab::dynamixel::{Decoder, InstructionPacket, StatusPacket};
+use armlab_dynamixel::{Decoder, InstructionPacket, StatusPacket};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

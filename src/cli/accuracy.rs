@@ -2,8 +2,8 @@
 
 use super::CliError;
 use super::task::setup;
-use crate::autonomy::accuracy::run_accuracy;
 use crate::config::ArmConfig;
+use crate::rig::accuracy::run_accuracy;
 use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;

@@ -3,9 +3,9 @@
 
 use super::CliError;
 use super::task::setup;
-use crate::autonomy::repeat::run_repeat;
 use crate::autonomy::teach::{ReplaySpeed, TaughtPath, path_csv};
 use crate::config::{ArmConfig, atomic_write};
+use crate::rig::repeat::run_repeat;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

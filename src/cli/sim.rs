@@ -3,11 +3,11 @@
 
 use super::CliError;
 use crate::config::{ArmConfig, atomic_write};
-use crate::sim::camera::png::{PngError, write_depth_png, write_rgb_png};
 use crate::sim::scene::SceneRecord;
 use crate::sim::{
     Layout, LayoutError, LayoutRules, SimConfig, SimKinect, SimWorld, TaskId, generate,
 };
+use crate::vision::png::{PngError, write_depth_png, write_rgb_png};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

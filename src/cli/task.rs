@@ -3,8 +3,8 @@
 
 use super::CliError;
 use super::bus::FaultArgs;
-use crate::autonomy::headless::{HeadlessRun, HeadlessSetup, run_headless};
 use crate::config::ArmConfig;
+use crate::rig::headless::{HeadlessRun, HeadlessSetup, run_headless};
 use crate::sim::TaskId;
 use std::io::Write;
 use std::path::Path;

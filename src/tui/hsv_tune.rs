@@ -8,7 +8,7 @@ use super::keys::HsvAction;
 use super::layout;
 use crate::vision::hsv::HsvRange;
 use crate::vision::tune::{hsv_at, range_contains};
-use crate::vision::{BlockColor, ColorsConfig};
+use crate::vision::{BlockColour, ColorsConfig};
 use crossterm::event::{MouseButton, MouseEvent, MouseEventKind};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -24,7 +24,7 @@ pub const CROSSHAIR_STEP_PX: f64 = 8.0;
 #[derive(Debug, Clone)]
 pub struct HsvTuner {
     /// Colour being tuned.
-    pub colour: BlockColor,
+    pub colour: BlockColour,
     /// Which of its ranges.
     pub range: usize,
     /// Which bound, 0-5 (see [`BOUND_NAMES`]).
@@ -40,7 +40,7 @@ pub struct HsvTuner {
 impl Default for HsvTuner {
     fn default() -> Self {
         HsvTuner {
-            colour: BlockColor::Red,
+            colour: BlockColour::Red,
             range: 0,
             bound: 0,
             step_index: 0,
@@ -145,9 +145,9 @@ impl App {
             HsvAction::StepSmaller => t.step_index = t.step_index.saturating_sub(1),
             HsvAction::StepLarger => t.step_index = (t.step_index + 1).min(BOUND_STEPS.len() - 1),
             HsvAction::ColourNext | HsvAction::ColourPrev => {
-                let n = BlockColor::ALL.len();
+                let n = BlockColour::ALL.len();
                 let d = if a == HsvAction::ColourNext { 1 } else { n - 1 };
-                t.colour = BlockColor::ALL[(t.colour.index() + d) % n];
+                t.colour = BlockColour::ALL[(t.colour.index() + d) % n];
                 t.range = 0;
             }
             HsvAction::RangeNext => {

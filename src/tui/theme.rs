@@ -5,7 +5,6 @@
 use crate::config::{ConfigError, load_toml, parse_toml};
 use ratatui::style::{Color, Modifier, Style};
 use serde::Deserialize;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The shipped themes: (name, TOML text).
@@ -33,42 +32,112 @@ struct StyleSpec {
     reversed: bool,
 }
 
+impl StyleSpec {
+    /// The ratatui style; `key` (`styles.NAME`) names the style in errors.
+    fn resolve(&self, path: &Path, key: &str) -> Result<Style, ConfigError> {
+        let mut style = Style::default();
+        if let Some(fg) = &self.fg {
+            style = style.fg(parse_color(fg, path, &format!("{key}.fg"))?);
+        }
+        if let Some(bg) = &self.bg {
+            style = style.bg(parse_color(bg, path, &format!("{key}.bg"))?);
+        }
+        let mods = [
+            (self.bold, Modifier::BOLD),
+            (self.italic, Modifier::ITALIC),
+            (self.underline, Modifier::UNDERLINED),
+            (self.reversed, Modifier::REVERSED),
+        ];
+        for (on, m) in mods {
+            if on {
+                style = style.add_modifier(m);
+            }
+        }
+        Ok(style)
+    }
+}
+
+/// Declares the theme's styles once: the file's `[styles]` table as serde reads it (every
+/// style required, an unknown one an error that names it) and the resolved [`Styles`].
+macro_rules! theme_styles {
+    ($($(#[$doc:meta])* $name:ident,)*) => {
+        #[derive(Debug, Clone, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct StyleSpecs {
+            $($name: StyleSpec,)*
+        }
+
+        /// Every style a theme defines, resolved.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Styles {
+            $($(#[$doc])* pub $name: Style,)*
+        }
+
+        impl StyleSpecs {
+            fn resolve(&self, path: &Path) -> Result<Styles, ConfigError> {
+                Ok(Styles {
+                    $($name: self.$name.resolve(path, concat!("styles.", stringify!($name)))?,)*
+                })
+            }
+        }
+    };
+}
+
+theme_styles! {
+    /// Body text.
+    text,
+    /// Secondary text (units, hints).
+    dim,
+    /// Panel titles.
+    title,
+    /// Panel borders.
+    border,
+    /// The border of the panel the keys act on.
+    border_focus,
+    /// Table headers.
+    header,
+    /// A plain value.
+    value,
+    /// A value in a good state.
+    value_good,
+    /// A value that needs attention.
+    value_warn,
+    /// A value in a bad state.
+    value_bad,
+    /// The selected row or item.
+    selected,
+    /// A key name in help text.
+    key,
+    /// The status line.
+    status,
+    /// The E-stop banner.
+    estop_banner,
+    /// A servo alarm.
+    alarm,
+    /// An information log line.
+    log_info,
+    /// A warning log line.
+    log_warn,
+    /// An error log line.
+    log_error,
+    /// Highlights (the pose, the active mode).
+    accent,
+}
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ThemeFile {
     name: String,
-    styles: BTreeMap<String, StyleSpec>,
+    styles: StyleSpecs,
 }
-
-/// Every style name a theme must define.
-const STYLE_NAMES: [&str; 19] = [
-    "text",
-    "dim",
-    "title",
-    "border",
-    "border_focus",
-    "header",
-    "value",
-    "value_good",
-    "value_warn",
-    "value_bad",
-    "selected",
-    "key",
-    "status",
-    "estop_banner",
-    "alarm",
-    "log_info",
-    "log_warn",
-    "log_error",
-    "accent",
-];
 
 /// A loaded theme.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Theme {
     /// Name, as `--theme` takes it.
     pub name: String,
-    styles: BTreeMap<String, Style>,
+    /// The styles, by what they are for.
+    pub styles: Styles,
 }
 
 fn parse_color(s: &str, path: &Path, key: &str) -> Result<Color, ConfigError> {
@@ -95,50 +164,9 @@ impl Theme {
     }
 
     fn from_file(file: ThemeFile, path: &Path) -> Result<Self, ConfigError> {
-        let mut styles = BTreeMap::new();
-        for (name, spec) in &file.styles {
-            if !STYLE_NAMES.contains(&name.as_str()) {
-                return Err(ConfigError::Invalid {
-                    path: path.to_path_buf(),
-                    key: format!("styles.{name}"),
-                    problem: format!(
-                        "is not a style armlab uses; the styles are: {}",
-                        STYLE_NAMES.join(", ")
-                    ),
-                });
-            }
-            let mut style = Style::default();
-            if let Some(fg) = &spec.fg {
-                style = style.fg(parse_color(fg, path, &format!("styles.{name}.fg"))?);
-            }
-            if let Some(bg) = &spec.bg {
-                style = style.bg(parse_color(bg, path, &format!("styles.{name}.bg"))?);
-            }
-            let mods = [
-                (spec.bold, Modifier::BOLD),
-                (spec.italic, Modifier::ITALIC),
-                (spec.underline, Modifier::UNDERLINED),
-                (spec.reversed, Modifier::REVERSED),
-            ];
-            for (on, m) in mods {
-                if on {
-                    style = style.add_modifier(m);
-                }
-            }
-            styles.insert(name.clone(), style);
-        }
-        for name in &STYLE_NAMES {
-            if !styles.contains_key(*name) {
-                return Err(ConfigError::Invalid {
-                    path: path.to_path_buf(),
-                    key: format!("styles.{name}"),
-                    problem: "is missing; copy it from themes/dark.toml".to_string(),
-                });
-            }
-        }
         Ok(Theme {
             name: file.name,
-            styles,
+            styles: file.styles.resolve(path)?,
         })
     }
 
@@ -193,86 +221,86 @@ impl Theme {
         names
     }
 
-    fn get(&self, name: &str) -> Style {
-        self.styles.get(name).copied().unwrap_or_default()
-    }
-
     /// Body text.
     pub fn text(&self) -> Style {
-        self.get("text")
+        self.styles.text
     }
     /// Secondary text (units, hints).
     pub fn dim(&self) -> Style {
-        self.get("dim")
+        self.styles.dim
     }
     /// Panel titles.
     pub fn title(&self) -> Style {
-        self.get("title")
+        self.styles.title
     }
     /// Panel borders; `focused` for the panel the keys act on.
     pub fn border(&self, focused: bool) -> Style {
-        self.get(if focused { "border_focus" } else { "border" })
+        if focused {
+            self.styles.border_focus
+        } else {
+            self.styles.border
+        }
     }
     /// Table headers.
     pub fn header(&self) -> Style {
-        self.get("header")
+        self.styles.header
     }
     /// A plain value.
     pub fn value(&self) -> Style {
-        self.get("value")
+        self.styles.value
     }
     /// A joint angle: alarm-coloured when outside its limits.
     pub fn joint_value(&self, in_limits: bool) -> Style {
         if in_limits {
             self.value()
         } else {
-            self.get("value_bad")
+            self.styles.value_bad
         }
     }
     /// A value in a good state (torque on, link up).
     pub fn good(&self) -> Style {
-        self.get("value_good")
+        self.styles.value_good
     }
     /// A value that needs attention (hot, loaded, stale).
     pub fn warn(&self) -> Style {
-        self.get("value_warn")
+        self.styles.value_warn
     }
     /// A value in a bad state.
     pub fn bad(&self) -> Style {
-        self.get("value_bad")
+        self.styles.value_bad
     }
     /// The selected row or item.
     pub fn selected(&self) -> Style {
-        self.get("selected")
+        self.styles.selected
     }
     /// A key name in help text.
     pub fn key(&self) -> Style {
-        self.get("key")
+        self.styles.key
     }
     /// The status line.
     pub fn status(&self) -> Style {
-        self.get("status")
+        self.styles.status
     }
     /// The E-stop banner.
     pub fn estop_banner(&self) -> Style {
-        self.get("estop_banner")
+        self.styles.estop_banner
     }
     /// A servo alarm.
     pub fn alarm(&self) -> Style {
-        self.get("alarm")
+        self.styles.alarm
     }
     /// A log line of the given level.
     pub fn log(&self, level: crate::tui::app::LogLevel) -> Style {
         use crate::tui::app::LogLevel;
-        self.get(match level {
-            LogLevel::Info => "log_info",
-            LogLevel::Warn => "log_warn",
-            LogLevel::Error => "log_error",
-        })
+        match level {
+            LogLevel::Info => self.styles.log_info,
+            LogLevel::Warn => self.styles.log_warn,
+            LogLevel::Error => self.styles.log_error,
+        }
     }
     /// Highlights (the pose, the active mode).
     pub fn accent(&self) -> Style {
-        self.get("accent")
+        self.styles.accent
     }
 }
 
@@ -327,7 +355,15 @@ mod tests {
         let e = Theme::parse(&text, Path::new("t.toml"))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("styles.sparkle"), "{e}");
+        assert!(e.contains("sparkle") && e.contains("t.toml"), "{e}");
+        let text = include_str!("../../themes/dark.toml").replace("accent = ", "acent = ");
+        let e = Theme::parse(&text, Path::new("t.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("t.toml") && e.contains("acent") && e.contains("unknown field"),
+            "a misspelt style is named: {e}"
+        );
     }
 
     #[test]

@@ -7,7 +7,7 @@ use crate::tui::app::App;
 use crate::tui::hsv_tune::{BOUND_NAMES, BOUND_STEPS, bound_value};
 use crate::tui::layout;
 use crate::tui::preview::PaneId;
-use crate::vision::BlockColor;
+use crate::vision::BlockColour;
 use crate::vision::tune::range_contains;
 use ratatui::Frame;
 use ratatui::layout::Rect;
@@ -63,7 +63,7 @@ fn draw_panel(frame: &mut Frame<'_>, area: Rect, app: &App) {
     let th = &app.theme;
     let t = &app.hsv;
     let mut colours = vec![Span::styled(" colour ", th.text())];
-    for c in BlockColor::ALL {
+    for c in BlockColour::ALL {
         let style = if c == t.colour {
             th.selected()
         } else {

@@ -57,7 +57,7 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
                     app.theme.header()
                 };
                 let letter = b.color.name()[..1].to_string();
-                let letter = if b.color == crate::vision::BlockColor::Black {
+                let letter = if b.color == crate::vision::BlockColour::Black {
                     "k".to_string()
                 } else {
                     letter

@@ -1,0 +1,148 @@
+//! The simulated Kinect's camera calibration, computed from what the simulator knows about
+//! its own cameras (`sim.toml`): the RGB intrinsics, the RGB camera's pose as a
+//! [`CameraPose`], and the depth-to-RGB registration of points on the board.
+//!
+//! [`true_calibration`] is the calibration to use when running on the simulator, so it
+//! always matches `sim.toml` (there is no second file to keep in step with it). A user may
+//! still calibrate the simulated camera from its frames like a real one
+//! (`vision::board_corners` finds the four board corners); the test `vision_sim` checks that
+//! both give the same accuracy.
+
+use super::pinhole::Pinhole;
+use crate::config::SimConfig;
+use armlab_vision::{Affine2, CameraCalibration, CameraPose, Intrinsics, Parallax, fit_affine};
+use nalgebra::Vector3;
+
+/// What [`true_calibration`] writes into `made_from`.
+pub const MADE_FROM: &str = "the simulated Kinect's own cameras (calibration/sim.toml): RGB \
+     intrinsics and pose as configured, registration exact for points on the board";
+
+/// The RGB camera's intrinsics in the vision module's terms.
+pub fn rgb_intrinsics(cfg: &SimConfig) -> Intrinsics {
+    let c = &cfg.camera;
+    Intrinsics {
+        fx: c.fx,
+        fy: c.fy,
+        cx: c.cx,
+        cy: c.cy,
+    }
+}
+
+/// The RGB camera's pose as `solvePnP` would report it: `p_opencv = R p_world + t`.
+pub fn rgb_pose(cfg: &SimConfig) -> CameraPose {
+    let view = Pinhole::rgb(cfg).view;
+    let r = view.rotation.scaled_axis();
+    let t = view.translation.vector;
+    CameraPose {
+        rvec: [r.x, r.y, r.z],
+        tvec_mm: [t.x, t.y, t.z],
+    }
+}
+
+/// The depth-to-RGB affine for points at height `height_mm` above the board: both cameras
+/// look the same way, so for one depth the mapping is affine; the fit over a grid of points
+/// is exact to rounding. (Nearer the camera the offset between the cameras shifts the image
+/// by a little more: a block's top 38 mm up by about 0.7 pixel; see the README.)
+pub fn depth_to_rgb_at(cfg: &SimConfig, height_mm: f64) -> Affine2 {
+    let (rgb, depth) = (Pinhole::rgb(cfg), Pinhole::depth(cfg));
+    let (hx, hy) = (cfg.board.width_mm / 2.0, cfg.board.depth_mm / 2.0);
+    let mut src = Vec::with_capacity(25);
+    let mut dst = Vec::with_capacity(25);
+    for i in 0..5 {
+        for j in 0..5 {
+            let p = Vector3::new(
+                -hx + f64::from(i) * hx / 2.0,
+                -hy + f64::from(j) * hy / 2.0,
+                height_mm,
+            );
+            let (ud, vd, _) = depth.project(&p);
+            let (ur, vr, _) = rgb.project(&p);
+            src.push([ud, vd]);
+            dst.push([ur, vr]);
+        }
+    }
+    // 25 points spread over the board are never collinear; the identity is unreachable.
+    fit_affine(&src, &dst)
+        .map(|f| f.transform)
+        .unwrap_or(Affine2::IDENTITY)
+}
+
+/// How the registration changes with depth: measured by mapping one depth pixel at the
+/// board's depth and 300 mm nearer (exact for two cameras that look the same way, as the
+/// simulator's do).
+pub fn parallax(cfg: &SimConfig) -> Parallax {
+    let rgb = Pinhole::rgb(cfg);
+    let depth = Pinhole::depth(cfg);
+    let board = Vector3::new(0.0, 0.0, 0.0);
+    let z_board = rgb.to_camera(&board).z;
+    let (u, v, _) = depth.project(&board);
+    let near_h = 300.0;
+    // The point the depth pixel sees 300 mm above the board, and where RGB sees it.
+    let d0 = depth.to_camera(&board).z;
+    let p = depth.unproject(u, v, d0 - near_h);
+    let (ur, vr, z_near) = rgb.project(&p);
+    let on_board = depth_to_rgb_at(cfg, 0.0).apply([u, v]);
+    let k = 1.0 / z_near - 1.0 / z_board;
+    Parallax {
+        px_mm: [(ur - on_board[0]) / k, (vr - on_board[1]) / k],
+        reference_depth_mm: z_board,
+    }
+}
+
+/// The calibration the detector uses for the simulated Kinect.
+pub fn true_calibration(cfg: &SimConfig) -> CameraCalibration {
+    CameraCalibration::from_pose_with_parallax(
+        rgb_intrinsics(cfg),
+        depth_to_rgb_at(cfg, 0.0),
+        Some(parallax(cfg)),
+        rgb_pose(cfg),
+        MADE_FROM,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_calibration_maps_world_points_where_the_simulated_camera_sees_them() {
+        let cfg = SimConfig::builtin();
+        let calib = true_calibration(&cfg);
+        let (rgb, depth) = (Pinhole::rgb(&cfg), Pinhole::depth(&cfg));
+        for p in [
+            Vector3::new(-250.0, 200.0, 0.0),
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(120.0, -260.0, 38.0),
+            Vector3::new(200.0, 100.0, 114.0),
+        ] {
+            let (u, v, z) = rgb.project(&p);
+            let px = calib.world_to_pixel([p.x, p.y, p.z]).unwrap();
+            assert!((px[0] - u).abs() < 1e-6 && (px[1] - v).abs() < 1e-6, "{p}");
+            let w = calib.pixel_to_world(u, v, z);
+            assert!((Vector3::from(w) - p).norm() < 1e-6, "{p}: {w:?}");
+            if p.z == 0.0 {
+                let (ud, vd, _) = depth.project(&p);
+                let r = calib.registration.depth_to_rgb.apply([ud, vd]);
+                assert!((r[0] - u).hypot(r[1] - v) < 1e-6, "{p}");
+            }
+        }
+        // A block's top is registered a fraction of a pixel off by the affine alone, a stack
+        // of eight by several pixels; the parallax term puts both where the RGB camera sees
+        // them.
+        for (h, lo, hi) in [(38.0, 0.3, 1.5), (304.0, 4.0, 12.0)] {
+            let p = Vector3::new(60.0, -80.0, h);
+            let (ud, vd, zd) = depth.project(&p);
+            let (u, v, z) = rgb.project(&p);
+            assert!((zd - z).abs() < 1e-9, "the cameras look the same way");
+            let affine = calib.registration.depth_to_rgb.apply([ud, vd]);
+            let shift = (affine[0] - u).hypot(affine[1] - v);
+            assert!((lo..hi).contains(&shift), "{h} mm: {shift}");
+            let r = calib.registration.depth_to_rgb_at([ud, vd], z);
+            assert!(
+                (r[0] - u).hypot(r[1] - v) < 1e-6,
+                "{h} mm: {r:?} vs {u} {v}"
+            );
+        }
+        calib.validate(std::path::Path::new("sim")).unwrap();
+    }
+}

@@ -1,0 +1,451 @@
+//! The block detector: a pure function from one RGB-D [`Frame`], the camera calibration, the
+//! colour thresholds and the board region to the blocks on the board.
+//!
+//! Two passes, then a fusion:
+//! 1. **Depth first** ([`height`], [`faces`]): every pixel's height above the board (eq. 4,
+//!    eq. 3, the calibration, and a per-frame plane fit that takes out the board's residual
+//!    tilt); pixels are binned into stack levels and each level's connected regions are the
+//!    top faces of blocks standing out of the board. Things connected to the arm's base are
+//!    the arm and are dropped.
+//! 2. **The paper's colour pass** ([`color_pass`]): per colour an HSV threshold, erosion,
+//!    closing, external contours, the minimum-area rectangle, moments and a size filter.
+//! 3. **Fusion** ([`fuse`]): each top face takes the colour that covers most of it (two
+//!    colours split it into two blocks); the face's colour region gives the centre, the
+//!    orientation and the size filter; world position and the board-region filter follow. A
+//!    face no colour covers well is still reported, with its nearest colour and a low
+//!    confidence. A colour blob where the depth has no reading (an RGB-only camera, a depth
+//!    shadow) is reported on level 1; one where the depth says "flat board" is not a block.
+
+mod color_pass;
+mod faces;
+mod fuse;
+mod geometry;
+mod height;
+mod morph;
+mod outline;
+mod pieces;
+mod shift_match;
+
+use height::DEPTH_STEP;
+
+use super::affine::Affine2;
+use super::board::BoardRegion;
+use super::calibration::{CameraCalibration, Parallax};
+use super::colors::{BlockColour, ColorsConfig};
+use super::depth::DepthLut;
+use super::extrinsics::Affine3;
+use super::frame::Frame;
+use super::{CvContext, VisionError};
+use opencv::core::{Mat, Point, Rect, Size};
+use opencv::imgproc;
+use serde::Serialize;
+
+/// How a block was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FoundBy {
+    /// Its top face stands out in depth and its colour covers the face.
+    DepthAndColor,
+    /// Its top face stands out in depth; no colour covers it well, the colour is a guess.
+    Depth,
+    /// Only its colour was seen; the depth had no reading there (level 1 assumed).
+    Color,
+}
+
+/// One block on the board.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Detection {
+    /// Its colour.
+    pub color: BlockColour,
+    /// Centre of its top face in the RGB image, pixels.
+    pub pixel: [f64; 2],
+    /// Centre of its top face in the world, mm (z: height of the top face above the board).
+    pub world_mm: [f64; 3],
+    /// Rotation about the vertical, radians in (-pi/4, pi/4] (a cube looks the same every
+    /// quarter turn).
+    pub yaw_rad: f64,
+    /// Stack level of the block: 1 on the board, 2 on one block, ...
+    pub level: u8,
+    /// 0 to 1: how sure the detector is of this block and its colour.
+    pub confidence: f64,
+    /// Which evidence found it.
+    pub found_by: FoundBy,
+    /// The outline drawn on the overlay, RGB pixels.
+    pub contour: Vec<[i32; 2]>,
+}
+
+/// Builds the per-calibration state once, then detects on any number of frames of one size.
+#[derive(Debug)]
+pub struct Detector {
+    pub(crate) calib: CameraCalibration,
+    pub(crate) colors: ColorsConfig,
+    pub(crate) region: BoardRegion,
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    /// The part of the image that holds the board (everything else is off the board).
+    pub(crate) roi: Rect,
+    pub(crate) lut: DepthLut,
+    /// RGB (6 bits per channel) to colour bits.
+    pub(crate) color_lut: Vec<u8>,
+    /// Per depth grid cell, the depth pixel registered onto it (`u32::MAX`: none).
+    pub(crate) depth_index: Vec<u32>,
+    /// How many depth grid cells see the board (at board height).
+    pub(crate) board_px: usize,
+    /// Per depth grid cell, whether it sees the board (at board height).
+    pub(crate) board_cells: Vec<bool>,
+    /// Size of the depth grid (every [`DEPTH_STEP`]-th ROI pixel in each direction).
+    pub(crate) grid_w: usize,
+    pub(crate) grid_h: usize,
+    pub(crate) to_world: Affine3,
+    /// Per ROI pixel at full resolution, the depth pixel registered onto it.
+    pub(crate) px_index: Vec<u32>,
+    /// World coordinate k of ROI pixel (u, v) at camera depth Z is
+    /// `Z * (px_col[k][u] + px_row[k][v]) + to_world.m[k][3]`.
+    pub(crate) px_col: [Vec<f32>; 3],
+    pub(crate) px_row: [Vec<f32>; 3],
+    /// Eq.-3 ray x per grid column and y per grid row.
+    pub(crate) ray_x: Vec<f64>,
+    pub(crate) ray_y: Vec<f64>,
+    pub(crate) focal_px: f64,
+    pub(crate) erode_kernel: Mat,
+    pub(crate) close_kernel: Mat,
+    /// The base disc in grid cells: centre and radius.
+    pub(crate) base_px: Option<([f64; 2], f64)>,
+    /// RGB pixel to depth pixel for points on the board.
+    pub(crate) to_depth: Affine2,
+    /// The registration's depth dependence, when the calibration knows it.
+    pub(crate) parallax: Option<Parallax>,
+}
+
+impl Detector {
+    /// Prepares detection on `width` x `height` frames.
+    pub fn new(
+        calib: &CameraCalibration,
+        colors: &ColorsConfig,
+        region: &BoardRegion,
+        width: u32,
+        height: u32,
+    ) -> Result<Detector, VisionError> {
+        let d = &colors.detector;
+        let max_h = f64::from(d.max_level) * d.block_size_mm + d.block_size_mm;
+        let roi = region
+            .pixel_roi(calib, width, height, max_h)
+            .ok_or_else(|| VisionError::BadImage {
+                what: "calibration",
+                expected: format!("a board that projects into the {width}x{height} image"),
+                got: "a board outside the image: the calibration does not fit this camera".into(),
+            })?;
+        let k = calib.intrinsics;
+        // Depth is worked on a grid of every DEPTH_STEP-th pixel: the Kinect's depth is
+        // blurrier than that, and a quarter of the pixels is a quarter of the time.
+        let step = DEPTH_STEP as i32;
+        let grid_w = ((roi.width + step - 1) / step) as usize;
+        let grid_h = ((roi.height + step - 1) / step) as usize;
+        let grid_u = |i: usize| f64::from(roi.x) + (i * DEPTH_STEP) as f64;
+        let grid_v = |j: usize| f64::from(roi.y) + (j * DEPTH_STEP) as f64;
+        let ray_x = (0..grid_w).map(|i| k.ray(grid_u(i), 0.0)[0]).collect();
+        let ray_y = (0..grid_h).map(|j| k.ray(0.0, grid_v(j))[1]).collect();
+        let square = |n: u8| {
+            let n = i32::from(n.max(1));
+            imgproc::get_structuring_element(
+                imgproc::MORPH_RECT,
+                Size::new(n, n),
+                Point::new(-1, -1),
+            )
+            .doing("making a morphology kernel")
+        };
+        // The base disc in grid cells.
+        let base = region.base;
+        let base_px = if base.radius_mm > 0.0 {
+            calib
+                .world_to_pixel([base.centre_mm[0], base.centre_mm[1], 0.0])
+                .zip(calib.world_to_pixel([
+                    base.centre_mm[0] + base.radius_mm,
+                    base.centre_mm[1],
+                    0.0,
+                ]))
+                .map(|(c, e)| {
+                    let g = DEPTH_STEP as f64;
+                    (
+                        [(c[0] - f64::from(roi.x)) / g, (c[1] - f64::from(roi.y)) / g],
+                        (e[0] - c[0]).hypot(e[1] - c[1]) / g,
+                    )
+                })
+        } else {
+            None
+        };
+        let to_rgb = calib.registration.depth_to_rgb;
+        let to_depth = to_rgb.inverse().ok_or_else(|| VisionError::BadImage {
+            what: "calibration",
+            expected: "an invertible depth-to-RGB registration".into(),
+            got: format!("{:?}", to_rgb.m),
+        })?;
+        let to_world = calib.camera_to_world();
+        let mut depth_index = Vec::with_capacity(grid_w * grid_h);
+        let mut board_px = 0usize;
+        let mut board_cells = Vec::with_capacity(grid_w * grid_h);
+        for j in 0..grid_h {
+            for i in 0..grid_w {
+                let (u, v) = (grid_u(i), grid_v(j));
+                let p = to_depth.apply([u, v]);
+                let (du, dv) = (p[0].round(), p[1].round());
+                let inside =
+                    du >= 0.0 && dv >= 0.0 && du < f64::from(width) && dv < f64::from(height);
+                depth_index.push(if inside {
+                    (dv as u32) * width + du as u32
+                } else {
+                    u32::MAX
+                });
+                // Does this cell see the board? Where its ray meets the board plane (world z
+                // is linear in the camera depth along a ray).
+                let d0 = to_world.apply(k.pixel_to_camera(u, v, 0.0));
+                let d1 = to_world.apply(k.pixel_to_camera(u, v, 1000.0));
+                let dz = d1[2] - d0[2];
+                let mut on_board = false;
+                if dz.abs() > 1e-12 {
+                    let t = -d0[2] / dz;
+                    let (x, y) = (d0[0] + t * (d1[0] - d0[0]), d0[1] + t * (d1[1] - d0[1]));
+                    on_board = x.abs() <= region.half_x_mm && y.abs() <= region.half_y_mm;
+                }
+                board_px += usize::from(on_board);
+                board_cells.push(on_board);
+            }
+        }
+        let mut px_index = Vec::with_capacity((roi.width * roi.height) as usize);
+        for v in roi.y..roi.y + roi.height {
+            for u in roi.x..roi.x + roi.width {
+                let p = to_depth.apply([f64::from(u), f64::from(v)]);
+                let (du, dv) = (p[0].round(), p[1].round());
+                let inside =
+                    du >= 0.0 && dv >= 0.0 && du < f64::from(width) && dv < f64::from(height);
+                px_index.push(if inside {
+                    (dv as u32) * width + du as u32
+                } else {
+                    u32::MAX
+                });
+            }
+        }
+        let m = to_world.m;
+        let px_col = [0, 1, 2].map(|r| {
+            (roi.x..roi.x + roi.width)
+                .map(|u| (m[r][0] * k.ray(f64::from(u), 0.0)[0]) as f32)
+                .collect()
+        });
+        let px_row = [0, 1, 2].map(|r| {
+            (roi.y..roi.y + roi.height)
+                .map(|v| (m[r][1] * k.ray(0.0, f64::from(v))[1] + m[r][2]) as f32)
+                .collect()
+        });
+        Ok(Detector {
+            px_index,
+            px_col,
+            px_row,
+            grid_w,
+            grid_h,
+            board_px,
+            board_cells,
+            color_lut: color_pass::build_color_lut(colors)?,
+            depth_index,
+            calib: calib.clone(),
+            colors: colors.clone(),
+            region: region.clone(),
+            width,
+            height,
+            roi,
+            lut: DepthLut::new(),
+            to_world,
+            ray_x,
+            ray_y,
+            focal_px: 0.5 * (k.fx + k.fy),
+            erode_kernel: square(d.erode_px)?,
+            close_kernel: square(d.close_px)?,
+            base_px,
+            to_depth,
+            parallax: calib.registration.parallax,
+        })
+    }
+
+    /// The image rectangle the detector looks at.
+    pub fn roi(&self) -> Rect {
+        self.roi
+    }
+
+    /// The blocks in one frame, in resistor colour order, then by image row and column.
+    pub fn detect(&self, frame: &Frame) -> Result<Vec<Detection>, VisionError> {
+        check_frame(frame, self.width, self.height)?;
+        let heights = height::HeightMap::compute(self, &frame.depth_raw)?;
+        let faces = faces::top_faces(self, &heights);
+        let fw = frame.width as usize;
+        // Without depth over most of the board (an RGB-only camera, a failed depth stream)
+        // the paper's colour-only detector finds the blocks over the whole board; with depth
+        // colour is only looked at around the faces.
+        let (bits, blobs) = if heights.coverage < MIN_DEPTH_COVERAGE {
+            let bits = color_pass::color_bits(self, &frame.rgb, fw);
+            let blobs = color_pass::paper_blobs(self, &bits)?;
+            (bits, blobs)
+        } else {
+            let windows = faces.iter().map(|f| fuse::face_window(self, f));
+            (
+                color_pass::color_bits_in(self, &frame.rgb, fw, windows),
+                Vec::new(),
+            )
+        };
+        let mut samples = Vec::new();
+        let mut out = fuse::fuse(
+            self,
+            &heights,
+            &bits,
+            &blobs,
+            frame,
+            &faces,
+            self.parallax,
+            &mut samples,
+        )?;
+        // Without a known parallax, the faces were each slid onto their colour; when there
+        // are faces above the first level (where the parallax reaches a pixel) and the faces
+        // agree on a parallax, those faces are done again with it (to a fraction of a pixel,
+        // and for faces whose colour alone could not place them).
+        let high: Vec<faces::Face> = faces.iter().filter(|f| f.level >= 2).cloned().collect();
+        if self.parallax.is_none()
+            && !high.is_empty()
+            && let Some(p) = fuse::estimate_parallax(self, &samples)
+        {
+            // First-level faces keep their own alignment (the parallax moves them by less
+            // than a pixel); the higher ones are done again.
+            out.retain(|d| d.level < 2);
+            out.extend(fuse::fuse(
+                self,
+                &heights,
+                &bits,
+                &[],
+                frame,
+                &high,
+                Some(p),
+                &mut Vec::new(),
+            )?);
+        }
+        sort(&mut out);
+        Ok(out)
+    }
+
+    /// The paper's detector alone (colour only, every block assumed on level 1), for
+    /// comparison and for cameras without depth.
+    pub fn detect_color_only(&self, frame: &Frame) -> Result<Vec<Detection>, VisionError> {
+        check_frame(frame, self.width, self.height)?;
+        let mut blank = frame.clone();
+        blank.depth_raw.iter_mut().for_each(|d| *d = 0);
+        let heights = height::HeightMap::compute(self, &blank.depth_raw)?;
+        let bits = color_pass::color_bits(self, &frame.rgb, frame.width as usize);
+        let blobs = color_pass::paper_blobs(self, &bits)?;
+        let mut out = fuse::fuse(
+            self,
+            &heights,
+            &bits,
+            &blobs,
+            frame,
+            &[],
+            self.parallax,
+            &mut Vec::new(),
+        )?;
+        sort(&mut out);
+        Ok(out)
+    }
+
+    /// How far (RGB pixels) the registration puts a point at camera depth `z_mm` from where
+    /// the board-level affine does; `None` when that is under a tenth of a pixel or unknown.
+    pub(crate) fn parallax_shift_px(&self, z_mm: f64) -> Option<[f64; 2]> {
+        shift_px(self.parallax, z_mm)
+    }
+
+    /// The depth-image index of the depth pixel that shows RGB pixel (u, v) (full image)
+    /// when the surface there is at camera depth `z_mm` (board-level map shifted back by
+    /// the parallax); `u32::MAX` outside the depth image.
+    pub(crate) fn depth_index_at(&self, u: f64, v: f64, shift: [f64; 2]) -> u32 {
+        let p = self.to_depth.apply([u - shift[0], v - shift[1]]);
+        let (du, dv) = (p[0].round(), p[1].round());
+        if du >= 0.0 && dv >= 0.0 && du < f64::from(self.width) && dv < f64::from(self.height) {
+            (dv as u32) * self.width + du as u32
+        } else {
+            u32::MAX
+        }
+    }
+
+    /// How far (pixels) a depth face may sit from its colour: the configured slack for
+    /// what the affine cannot register at stack height, one pixel (the rounding to depth
+    /// pixels) when the parallax is known.
+    pub(crate) fn registration_slack_px(&self, parallax: Option<Parallax>) -> usize {
+        let slack = usize::from(self.colors.detector.registration_slack_px);
+        if parallax.is_some() {
+            slack.min(1)
+        } else {
+            slack
+        }
+    }
+
+    /// Height of the camera above the board, mm.
+    pub(crate) fn camera_height_mm(&self) -> f64 {
+        self.to_world.apply([0.0, 0.0, 0.0])[2].max(100.0)
+    }
+}
+
+/// The shift `parallax` gives a point at camera depth `z_mm`, when a tenth of a pixel or more.
+pub(crate) fn shift_px(parallax: Option<Parallax>, z_mm: f64) -> Option<[f64; 2]> {
+    let s = parallax?.shift_px(z_mm);
+    (s[0].hypot(s[1]) >= 0.1).then_some(s)
+}
+
+/// Share of the board's pixels with a depth reading below which depth is not trusted.
+const MIN_DEPTH_COVERAGE: f64 = 0.5;
+
+fn sort(out: &mut [Detection]) {
+    {
+        out.sort_by(|a, b| {
+            (a.color, a.pixel[1] as i64, a.pixel[0] as i64).cmp(&(
+                b.color,
+                b.pixel[1] as i64,
+                b.pixel[0] as i64,
+            ))
+        });
+    }
+}
+
+/// Detects the blocks in one frame (builds a [`Detector`] for it; keep one to detect on many
+/// frames).
+pub fn detect_blocks(
+    frame: &Frame,
+    calib: &CameraCalibration,
+    colors: &ColorsConfig,
+    region: &BoardRegion,
+) -> Result<Vec<Detection>, VisionError> {
+    Detector::new(calib, colors, region, frame.width, frame.height)?.detect(frame)
+}
+
+/// Checks a frame's buffers match its size and the detector's.
+fn check_frame(frame: &Frame, width: u32, height: u32) -> Result<(), VisionError> {
+    let n = (frame.width as usize) * (frame.height as usize);
+    if frame.rgb.len() != n * 3 || frame.depth_raw.len() != n {
+        return Err(VisionError::BadImage {
+            what: "frame",
+            expected: format!(
+                "{} RGB bytes and {} depth values for {}x{}",
+                n * 3,
+                n,
+                frame.width,
+                frame.height
+            ),
+            got: format!(
+                "{} RGB bytes and {} depth values",
+                frame.rgb.len(),
+                frame.depth_raw.len()
+            ),
+        });
+    }
+    if frame.width != width || frame.height != height {
+        return Err(VisionError::BadImage {
+            what: "frame",
+            expected: format!("{width}x{height} (the size the detector was made for)"),
+            got: format!("{}x{}", frame.width, frame.height),
+        });
+    }
+    Ok(())
+}
