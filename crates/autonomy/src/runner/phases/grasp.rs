@@ -1,0 +1,54 @@
+//! Closing the fingers on the block, until they have settled. Fingers closing on a block's
+//! top edge (a descent that touched something stopped them high) wedge it and push the arm
+//! up: that is a failed grasp, not a wait.
+
+use super::{CheckGrasp, Go, Phase, Tick};
+use armlab_kinematics::Joint;
+
+use super::super::TickOut;
+use super::super::geometry::heaviest_arm_load;
+use super::super::run::{Grip, Run};
+
+/// Closing the fingers.
+#[derive(Debug)]
+pub(in crate::runner) struct Grasp {
+    /// The descent stopped short of the block (it touched something on the way down).
+    stopped_short: bool,
+}
+
+impl Grasp {
+    /// Closing the fingers where a descent ended (`stopped_short` of the block).
+    pub fn after(stopped_short: bool) -> Self {
+        Grasp { stopped_short }
+    }
+
+    pub(super) fn tick(&mut self, run: &mut Run, tick: &Tick<'_>, out: &mut TickOut) -> Option<Go> {
+        let t = tick.telemetry;
+        run.grip = Grip::Closed;
+        // Held against a wedged block the servos trip in a tenth of a second: open the
+        // fingers again and look.
+        let (joint, load) = heaviest_arm_load(t);
+        if load >= run.cfg.grasp.contact_load {
+            run.grip = Grip::Open;
+            run.hold(out);
+            return Some(run.failed_grasp(
+                format!(
+                    "closing the fingers pushed the arm ({joint} load {:.0} %): opened them, look again",
+                    load * 100.0
+                ),
+                self.stopped_short,
+            ));
+        }
+        run.hold(out);
+        if tick.now_s - run.entered_s >= run.cfg.grasp.settle_s
+            && t.joints[Joint::Grip.index()].speed_rad_s.abs() < 0.05
+        {
+            run.counts.grasp_attempts += 1;
+            return Some(Go::to(
+                Phase::CheckGrasp(CheckGrasp::after(self.stopped_short)),
+                "fingers closed",
+            ));
+        }
+        None
+    }
+}

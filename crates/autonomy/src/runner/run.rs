@@ -1,0 +1,287 @@
+//! What a run keeps across its phases: the goal logic, the arm's model, the plan being carried
+//! out, the board as known, the grip wanted, the motion being streamed, the looks taken
+//! leaning aside, the attempts on a block, the counts and the log. And what every phase does
+//! with it: stream the motion one setpoint a tick, hold still, give up on a grasp, look again
+//! leaning aside.
+
+use crate::config::AutonomyConfig;
+use crate::motion::Motion;
+use crate::planner::Access;
+use crate::scene::Percept;
+use crate::state::Transition;
+use crate::tasks::{Move, TaskLogic};
+use armlab_arm::{ArmCommand, ArmTelemetry};
+use armlab_core::config::ArmConfig;
+use armlab_kinematics::{Joint, JointVector};
+use nalgebra::Vector3;
+
+use super::arm_model::ArmModel;
+use super::error::RunError;
+use super::limits::{LEANING_LOOKS_DEG, SETTLE_TIMEOUT_S, STILL_RAD_S};
+use super::phases::{Go, Look, Phase};
+use super::planning::MovePlanner;
+use super::{RunCounts, TickOut};
+
+/// A move as it will be carried out: the grasp and release accesses.
+#[derive(Debug, Clone)]
+pub(super) struct Plan {
+    pub mv: Move,
+    pub pick: Access,
+    pub place: Access,
+    /// Where the held block's centre is from the tip, in the tool's frame, mm (lower down
+    /// the fingers when it was taken above its centre).
+    pub held_in_tool_mm: Vector3<f64>,
+    /// For a relay's first leg, the second: the block picked up again where the first puts
+    /// it down (planned on the board as the first leaves it).
+    pub then: Option<Box<Plan>>,
+    /// Whether the way from the pick to the place was found provably clear of the blocks
+    /// seen (else the arm goes round by the look pose).
+    pub way_is_clear: bool,
+}
+
+/// Grip wanted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Grip {
+    Open,
+    Closed,
+}
+
+/// The motion being streamed: its legs, and when the first started.
+#[derive(Debug, Default)]
+pub(super) struct MotionStream {
+    legs: Vec<Motion>,
+    start_s: f64,
+}
+
+impl MotionStream {
+    /// No motion.
+    pub fn is_empty(&self) -> bool {
+        self.legs.is_empty()
+    }
+
+    /// Drops what is left of the motion.
+    pub fn clear(&mut self) {
+        self.legs.clear();
+    }
+
+    /// The leg being run, and when it started.
+    pub fn current(&self) -> Option<(&Motion, f64)> {
+        self.legs.first().map(|m| (m, self.start_s))
+    }
+}
+
+/// Where the camera looks from: the look pose, or a leaning one when a block the task needs
+/// was not seen (the arm standing up hides the board around the base).
+#[derive(Debug)]
+pub(super) struct LookFrom {
+    /// The pose the next look is taken from.
+    pub pose_rad: JointVector,
+    /// How many leaning looks have been taken since the last planned move.
+    pub leaning_taken: usize,
+}
+
+/// Everything a run keeps across its phases.
+#[derive(Debug)]
+pub(super) struct Run {
+    pub logic: Box<dyn TaskLogic>,
+    pub cfg: AutonomyConfig,
+    pub arm: ArmModel,
+    pub look_from: LookFrom,
+    pub entered_s: f64,
+    pub started_s: Option<f64>,
+    pub motion: MotionStream,
+    pub grip: Grip,
+    pub plan: Option<Plan>,
+    pub percept: Option<Percept>,
+    /// Grasps tried on the block being moved since one was last held.
+    pub attempts_on_block: u32,
+    /// Blocks moved aside in a row to clear the way for the task's next move.
+    pub clearings: u32,
+    pub counts: RunCounts,
+    pub log: Vec<Transition>,
+    pub reason: Option<String>,
+    pub last_goal: JointVector,
+}
+
+impl Run {
+    /// A run of `logic` that has not started.
+    pub fn new(
+        logic: Box<dyn TaskLogic>,
+        arm: &ArmConfig,
+        cfg: AutonomyConfig,
+        finger_past_tip_mm: f64,
+    ) -> Self {
+        let arm = ArmModel::new(arm, &cfg, finger_past_tip_mm);
+        Run {
+            logic,
+            look_from: LookFrom {
+                pose_rad: arm.look_rad,
+                leaning_taken: 0,
+            },
+            arm,
+            cfg,
+            entered_s: 0.0,
+            started_s: None,
+            motion: MotionStream::default(),
+            grip: Grip::Open,
+            plan: None,
+            percept: None,
+            attempts_on_block: 0,
+            clearings: 0,
+            counts: RunCounts::default(),
+            log: Vec::new(),
+            reason: None,
+            last_goal: [0.0; armlab_kinematics::JOINT_COUNT],
+        }
+    }
+
+    /// The plan the phase carries out.
+    pub fn plan(&self) -> Result<Plan, RunError> {
+        self.plan.clone().ok_or(RunError::NoPlan)
+    }
+
+    /// The planner, on the board as known, from where the arm was last sent.
+    pub fn planning(&self) -> MovePlanner<'_> {
+        MovePlanner {
+            arm: &self.arm,
+            cfg: &self.cfg,
+            logic: self.logic.as_ref(),
+            percept: self.percept.as_ref(),
+            clearings: self.clearings,
+            attempts_on_block: self.attempts_on_block,
+            from_rad: self.last_goal,
+        }
+    }
+
+    /// The gripper angle wanted, radians.
+    pub fn grip_rad(&self) -> f64 {
+        match self.grip {
+            Grip::Open => self.arm.grip_open_rad,
+            Grip::Closed => self.arm.grip_closed_rad,
+        }
+    }
+
+    /// Starts streaming `motions` now.
+    pub fn start_motions(&mut self, now_s: f64, motions: Vec<Motion>) {
+        self.motion.legs = motions;
+        self.motion.start_s = now_s;
+    }
+
+    /// Streams the current motion; true once it has ended and the arm has settled there.
+    pub fn run_motion(
+        &mut self,
+        now_s: f64,
+        t: &ArmTelemetry,
+        out: &mut TickOut,
+    ) -> Result<bool, RunError> {
+        let kin = &self.arm.planner.kin;
+        let Some(m) = self.motion.legs.first() else {
+            return Ok(true);
+        };
+        let dt = now_s - self.motion.start_s;
+        let sp = m
+            .sample(kin, dt)
+            .map_err(|source| RunError::LeftWorkspace { source })?;
+        let mut target = sp.position_rad;
+        target[Joint::Grip.index()] = self.grip_rad();
+        let max_speed = &self.arm.max_speed;
+        let speed: JointVector = std::array::from_fn(|i| {
+            if i == Joint::Grip.index() {
+                max_speed[i]
+            } else {
+                (sp.velocity_rad_s[i].abs() * 1.3 + 0.08).min(max_speed[i])
+            }
+        });
+        out.commands.push(ArmCommand::Setpoint {
+            target_rad: target,
+            speed_rad_s: speed,
+        });
+        self.last_goal = target;
+        if dt < m.duration_s() {
+            return Ok(false);
+        }
+        let present = t.present_rad();
+        let settle = &self.arm.settle_rad;
+        let moving = || Joint::ARM.iter().chain(std::iter::once(&Joint::Roll));
+        let arrived =
+            moving().all(|j| (present[j.index()] - target[j.index()]).abs() < settle[j.index()]);
+        let still = moving().all(|j| t.joints[j.index()].speed_rad_s.abs() < STILL_RAD_S);
+        let timed_out = dt > m.duration_s() + SETTLE_TIMEOUT_S;
+        // A servo that reports a little speed while holding still against gravity would
+        // never count as stopped: at the timeout, having arrived is enough.
+        if (arrived && still) || timed_out {
+            if !arrived {
+                let worst = Joint::ARM
+                    .iter()
+                    .max_by(|a, b| {
+                        (present[a.index()] - target[a.index()])
+                            .abs()
+                            .total_cmp(&(present[b.index()] - target[b.index()]).abs())
+                    })
+                    .copied()
+                    .unwrap_or(Joint::Base);
+                return Err(RunError::NotReached {
+                    joint: worst,
+                    off_deg: (present[worst.index()] - target[worst.index()])
+                        .abs()
+                        .to_degrees(),
+                });
+            }
+            self.motion.legs.remove(0);
+            self.motion.start_s = now_s;
+            return Ok(self.motion.legs.is_empty());
+        }
+        Ok(false)
+    }
+
+    /// Holds the grip where it is wanted while a phase waits on something else.
+    pub fn hold(&mut self, out: &mut TickOut) {
+        let mut target = self.last_goal;
+        target[Joint::Grip.index()] = self.grip_rad();
+        out.commands.push(ArmCommand::Setpoint {
+            target_rad: target,
+            speed_rad_s: self.arm.max_speed,
+        });
+    }
+
+    /// A grasp that failed (`why`): looked for again (first backing up the way the fingers
+    /// came down when the descent `stopped_short`), or after too many attempts on the block,
+    /// the end of the task.
+    pub fn failed_grasp(&mut self, why: String, stopped_short: bool) -> Go {
+        self.attempts_on_block += 1;
+        self.grip = Grip::Open;
+        if self.attempts_on_block >= self.cfg.grasp.max_attempts {
+            let color = self.plan.as_ref().map(|p| format!("{:?}", p.mv.pick.color));
+            Go::to(
+                Phase::Aborted,
+                format!(
+                    "could not grasp the {} block in {} attempts",
+                    color.unwrap_or_default().to_lowercase(),
+                    self.attempts_on_block
+                ),
+            )
+        } else {
+            self.counts.grasp_retries += 1;
+            Go::to(Phase::Look(Look::board().backing_up(stopped_short)), why)
+        }
+    }
+
+    /// Looks again with the arm leaning away, one side then the other (the arm standing up
+    /// may hide a block: `why` says which), keeping what the looks before saw (`percept`), as
+    /// the look `then` (of the board, or checking a release).
+    pub fn look_leaning(&mut self, percept: Percept, then: Look, why: &str) -> Go {
+        let lean = LEANING_LOOKS_DEG[self.look_from.leaning_taken];
+        self.look_from.leaning_taken += 1;
+        self.look_from.pose_rad = self.arm.look_rad;
+        self.look_from.pose_rad[Joint::Shoulder.index()] = lean.to_radians();
+        Go::to(
+            Phase::Look(then.after(percept)),
+            format!("{why}: looking again with the arm leaning aside"),
+        )
+    }
+
+    /// Whether another leaning look may be taken.
+    pub fn may_look_leaning(&self) -> bool {
+        self.look_from.leaning_taken < LEANING_LOOKS_DEG.len()
+    }
+}
