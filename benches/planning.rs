@@ -6,7 +6,7 @@
 
 use armlab::autonomy::clearance::{Holding, motion_is_clear, pose_is_clear};
 use armlab::autonomy::motion::joint_move;
-use armlab::autonomy::planner::Planner;
+use armlab::autonomy::planner::{AccessRequest, Planner};
 use armlab::autonomy::{Percept, SeenBlock};
 use armlab::config::ArmConfig;
 use armlab::kinematics::{Elbow, Target};
@@ -102,17 +102,17 @@ fn blocked_pick(c: &mut Criterion) {
     let tip = nalgebra::Vector3::new(200.0, 0.0, 19.0);
     let lifted = |s: &SeenBlock| s.color == BlockColour::Red;
     let search = || {
-        planner.access(
-            "the red block",
+        planner.access(&AccessRequest {
+            what: "the red block",
             tip,
-            &[90],
-            true,
-            &heights,
-            &|pitch| planner.pick_approach_min_mm(pitch),
-            &|q| planner.roll_for_yaw(q, 0.0),
-            &|q| pose_is_clear(&planner.kin, q, &p, 15.0, Holding::Nothing, &lifted),
-            &[0.0; 6],
-        )
+            pitches_deg: &[90],
+            search: true,
+            heights_mm: &heights,
+            min_height: &|pitch| planner.pick_approach_min_mm(pitch),
+            roll_of: &|q| planner.roll_for_yaw(q, 0.0),
+            clear: &|q| pose_is_clear(&planner.kin, q, &p, 15.0, Holding::Nothing, &lifted),
+            hint: &[0.0; 6],
+        })
     };
     assert!(search().is_err(), "the bench's pick must be blocked");
     c.bench_function("planning/blocked_pick_search", |b| {

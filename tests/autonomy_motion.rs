@@ -8,7 +8,7 @@
 use armlab::autonomy::{Percept, SeenBlock};
 use armlab::clock::Clock;
 use armlab::config::ArmConfig;
-use armlab::rig::headless::{HeadlessRun, HeadlessSetup, Rig, run_headless_with_eyes};
+use armlab::rig::headless::{HeadlessRun, HeadlessSetup, LookError, Rig, run_headless_with_eyes};
 use armlab::sim::TaskId;
 use armlab::vision::BlockColour;
 use std::path::PathBuf;
@@ -19,7 +19,7 @@ fn setup() -> HeadlessSetup {
 }
 
 /// Exact eyes: the top faces of the blocks the camera could see (not held, not hidden).
-fn oracle(rig: &mut Rig) -> Result<Percept, String> {
+fn oracle(rig: &mut Rig) -> Result<Percept, LookError> {
     let w = rig.world.lock().unwrap();
     let held = w.held_block();
     let blocks = w.blocks();
@@ -63,7 +63,7 @@ fn oracle(rig: &mut Rig) -> Result<Percept, String> {
 
 /// Exact eyes that, when `shaded`, do not see the blocks within 110 mm of the base axis
 /// (where the arm standing at the look pose hides them).
-fn shaded_beside_the_base(rig: &mut Rig, shaded: bool) -> Result<Percept, String> {
+fn shaded_beside_the_base(rig: &mut Rig, shaded: bool) -> Result<Percept, LookError> {
     let mut p = oracle(rig)?;
     p.blocks.retain(|b| !shaded || b.x_mm.hypot(b.y_mm) > 110.0);
     Ok(p)
@@ -183,7 +183,7 @@ fn a_stack_between_the_base_and_a_far_block_is_moved_aside_first() {
 #[test]
 #[ignore]
 fn reach_table() {
-    use armlab::autonomy::planner::Planner;
+    use armlab::autonomy::planner::{AccessRequest, Planner};
     use nalgebra::Vector3;
     let kin = ArmConfig::builtin().kinematics();
     let p = Planner {
@@ -196,17 +196,17 @@ fn reach_table() {
         for r in (60..=300).step_by(20) {
             let mut ok = Vec::new();
             for pitch in (0..=90).step_by(5) {
-                if p.access(
-                    "x",
-                    Vector3::new(r as f64, 0.0, z),
-                    &[pitch],
-                    false,
-                    &[30.0],
-                    &|_| 0.0,
-                    &|_| 0.0,
-                    &|_| true,
-                    &[0.0; 6],
-                )
+                if p.access(&AccessRequest {
+                    what: "x",
+                    tip: Vector3::new(r as f64, 0.0, z),
+                    pitches_deg: &[pitch],
+                    search: false,
+                    heights_mm: &[30.0],
+                    min_height: &|_| 0.0,
+                    roll_of: &|_| 0.0,
+                    clear: &|_| true,
+                    hint: &[0.0; 6],
+                })
                 .is_ok()
                 {
                     ok.push(pitch);

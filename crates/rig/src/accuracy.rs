@@ -159,7 +159,7 @@ pub fn run_accuracy(
             let truth = rig
                 .world
                 .lock()
-                .map_err(|_| HeadlessError::Layout("the simulator stopped".into()))?
+                .map_err(|_| HeadlessError::SimulatorStopped)?
                 .true_tool_pose();
             let d = |x: f64, y: f64, z: f64| (x - pos[0]).hypot(y - pos[1]).hypot(z - pos[2]);
             let fk_e = d(fk.x_mm, fk.y_mm, fk.z_mm);

@@ -12,12 +12,15 @@ use armlab_autonomy::state::Transition;
 use armlab_autonomy::tasks::logic_for;
 use armlab_core::clock::{Clock, ManualClock, SharedClock};
 use armlab_core::config::ArmConfig;
+use armlab_sim::LayoutError;
 use armlab_sim::bus::{SimFaults, SimLink, sim_bus_arm};
 use armlab_sim::{
     LayoutRules, RefereeRules, RunFacts, RunReport, SharedWorld, SimCamera, SimConfig, SimWorld,
     TaskId, generate, referee,
 };
-use armlab_vision::{BoardRegion, CameraCalibration, ColorsConfig, Detector, FrameSource};
+use armlab_vision::{
+    BoardRegion, CameraCalibration, CameraError, ColorsConfig, Detector, FrameSource, VisionError,
+};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -33,10 +36,26 @@ pub enum HeadlessError {
     NotATask(String),
     /// The layout could not be made.
     #[error("cannot make the layout: {0}")]
-    Layout(String),
+    Layout(#[from] LayoutError),
     /// The detector could not be set up.
     #[error("cannot set up the detector: {0}")]
-    Detector(String),
+    Detector(#[from] VisionError),
+    /// The simulated world is gone (a thread panicked while holding it).
+    #[error("cannot make the layout: the simulator stopped")]
+    SimulatorStopped,
+}
+
+/// Why a look at the board gave no percept: the camera gave no frame, or the detector could
+/// not read it. The task runner hears it as the camera's failure.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LookError {
+    /// The camera gave no frame.
+    #[error(transparent)]
+    Camera(#[from] CameraError),
+    /// The detector failed on the frame.
+    #[error(transparent)]
+    Detector(#[from] VisionError),
 }
 
 /// Everything a headless run is given.
@@ -147,8 +166,7 @@ impl std::fmt::Debug for Rig {
 impl Rig {
     /// A rig with `task`'s layout for `seed` on the board, settled.
     pub fn new(setup: &HeadlessSetup, run: &HeadlessRun) -> Result<Rig, HeadlessError> {
-        let layout = generate(run.task, run.seed, &LayoutRules::default())
-            .map_err(|e| HeadlessError::Layout(e.to_string()))?;
+        let layout = generate(run.task, run.seed, &LayoutRules::default())?;
         Self::with_layout(setup, run, &layout)
     }
 
@@ -183,8 +201,7 @@ impl Rig {
         camera.blacked_out = run.blackout;
         let calib = sim_calibration(&setup.sim);
         let region = BoardRegion::from_params(&setup.colors.board);
-        let detector = Detector::new(&calib, &setup.colors, &region, 640, 480)
-            .map_err(|e| HeadlessError::Detector(e.to_string()))?;
+        let detector = Detector::new(&calib, &setup.colors, &region, 640, 480)?;
         Ok(Rig {
             clock,
             world,
@@ -195,9 +212,9 @@ impl Rig {
     }
 
     /// One look at the board, as the task runner sees it.
-    pub fn look(&mut self) -> Result<Percept, String> {
-        let frame = self.camera.next_frame().map_err(|e| e.to_string())?;
-        let detections = self.detector.detect(&frame).map_err(|e| e.to_string())?;
+    pub fn look(&mut self) -> Result<Percept, LookError> {
+        let frame = self.camera.next_frame()?;
+        let detections = self.detector.detect(&frame)?;
         Ok(Percept::from_detections(frame.time_s, &detections))
     }
 }
@@ -218,7 +235,7 @@ pub fn run_headless(
 pub fn run_headless_with_eyes(
     setup: &HeadlessSetup,
     run: &HeadlessRun,
-    eyes: &mut dyn FnMut(&mut Rig) -> Result<Percept, String>,
+    eyes: &mut dyn FnMut(&mut Rig) -> Result<Percept, LookError>,
     progress: impl FnMut(&Transition),
 ) -> Result<HeadlessOutcome, HeadlessError> {
     let logic =
@@ -233,7 +250,7 @@ pub fn run_logic(
     mut rig: Rig,
     logic: Box<dyn armlab_autonomy::tasks::TaskLogic>,
     max_sim_s: f64,
-    eyes: &mut dyn FnMut(&mut Rig) -> Result<Percept, String>,
+    eyes: &mut dyn FnMut(&mut Rig) -> Result<Percept, LookError>,
     mut progress: impl FnMut(&Transition),
 ) -> Result<HeadlessOutcome, HeadlessError> {
     let wall = Instant::now();
@@ -255,7 +272,7 @@ pub fn run_logic(
         if want.is_some_and(|after| now >= after) {
             match eyes(&mut rig) {
                 Ok(p) => percept = Some(p),
-                Err(e) => camera_error = Some(e),
+                Err(e) => camera_error = Some(e.to_string()),
             }
         }
         let out = runner.step(TickIn {
@@ -302,7 +319,7 @@ pub fn run_logic(
         let mut w = rig
             .world
             .lock()
-            .map_err(|_| HeadlessError::Layout("the simulator stopped".into()))?;
+            .map_err(|_| HeadlessError::SimulatorStopped)?;
         w.settle(2.0);
         referee::report_world(&setup.referee, &w, &facts, &[])
     };

@@ -32,8 +32,7 @@ pub fn run_repeat(
     loops: u32,
     seed: u64,
 ) -> Result<RepeatOutcome, HeadlessError> {
-    let layout = generate(TaskId::Teach, seed, &LayoutRules::default())
-        .map_err(|e| HeadlessError::Layout(e.to_string()))?;
+    let layout = generate(TaskId::Teach, seed, &LayoutRules::default())?;
     let mut world = SimWorld::with_config(&setup.arm, &setup.sim);
     world.load_layout(&layout);
     let clock = ManualClock::new();
@@ -109,9 +108,7 @@ pub fn run_repeat(
         ..RunFacts::default()
     };
     let report = {
-        let w = world
-            .lock()
-            .map_err(|_| HeadlessError::Layout("the simulator stopped".into()))?;
+        let w = world.lock().map_err(|_| HeadlessError::SimulatorStopped)?;
         referee::report_world(&setup.referee, &w, &facts, &tips)
     };
     Ok(RepeatOutcome { report, samples })

@@ -166,9 +166,7 @@ impl TaskLogic for LineUp {
                     }
                 }
             }
-            let slots = best
-                .map(|(_, s)| s)
-                .ok_or_else(|| TaskError::Other("no room for the line on the board".into()))?;
+            let slots = best.map(|(_, s)| s).ok_or(TaskError::NoRoomForLine)?;
             let keep_out = slots
                 .iter()
                 .map(|s| (s.x_mm, s.y_mm, KEEP_CLEAR_MM))

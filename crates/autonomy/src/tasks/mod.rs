@@ -65,9 +65,10 @@ pub enum TaskError {
     /// No free place on the board for a block.
     #[error("no free spot on the board to put the {0:?} block down")]
     NoRoom(BlockColour),
-    /// Something else stops the task.
-    #[error("{0}")]
-    Other(String),
+    /// The board has no room for task 3's line of eight (its blocks or the arm's reach
+    /// leave no straight run of slots free).
+    #[error("no room for the line on the board")]
+    NoRoomForLine,
 }
 
 /// A task's goal logic.

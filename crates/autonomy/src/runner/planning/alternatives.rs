@@ -77,6 +77,30 @@ impl MovePlanner<'_> {
         mv: &Move,
         percept: &Percept,
     ) -> Option<Plan> {
+        let candidates = self.relay_spots(mv, percept);
+        let candidates = self.reachable_relay_spots(mv, candidates);
+        let candidates = relay_spot_order(percept, &mv.pick, candidates);
+        let mut pick_fails = false;
+        candidates.into_iter().take(80).find_map(|(x, y)| {
+            if pick_fails {
+                return None;
+            }
+            match self.relay_at(budget, mv, percept, (x, y)) {
+                Ok(plan) => plan,
+                Err(()) => {
+                    // The block itself cannot be picked up (the pick is tried at every pitch,
+                    // whatever the spot): no other spot will do.
+                    pick_fails = true;
+                    None
+                }
+            }
+        })
+    }
+
+    /// Free spots on rings round the base (100 to 285 mm out, every 25 mm along each) where
+    /// block `mv.pick` could be put down, with their distance from it: not straight behind
+    /// the base, not on the goal's reserved ground.
+    fn relay_spots(&self, mv: &Move, percept: &Percept) -> Vec<(f64, f64, f64)> {
         let b = mv.pick;
         let mut r = 100.0;
         let mut candidates = Vec::new();
@@ -95,10 +119,19 @@ impl MovePlanner<'_> {
             }
             r += 15.0;
         }
-        // The second move picks the block up at a pitch its place is reached at (or a
-        // quarter turn from one): spots where no such pitch reaches down to a block on the
-        // board are skipped before any costly plan (near the base a tilted pick is past the
-        // elbow's limit, and a high place takes a tilted pick).
+        candidates
+    }
+
+    /// The spots where both legs reach down: the second move picks the block up at a pitch
+    /// its place is reached at (or a quarter turn from one), and the first puts it down
+    /// level or pointing straight down if it can, or else at any pitch. Spots where no such
+    /// pitch reaches a block on the board are skipped before any costly plan (near the base a
+    /// tilted pick is past the elbow's limit, and a high place takes a tilted pick).
+    fn reachable_relay_spots(
+        &self,
+        mv: &Move,
+        mut candidates: Vec<(f64, f64, f64)>,
+    ) -> Vec<(f64, f64, f64)> {
         let place_pitches = self.reachable_pitches(
             Vector3::new(
                 mv.place.x_mm,
@@ -112,10 +145,7 @@ impl MovePlanner<'_> {
             .flat_map(|&q| [q, q - 90, q + 90])
             .filter(|q| PICK_PITCHES_DEG.contains(q))
             .collect();
-        // The first move puts it down level or pointing straight down if it can (see
-        // below), or else at any pitch.
-        let relay_pitches = [0, 90];
-        let put_down_pitches = place_pitch_order(&relay_pitches);
+        let put_down_pitches = place_pitch_order(&RELAY_PITCHES_DEG);
         let release_gap = self.cfg.approach.release_gap_mm;
         // A block taken above its centre is held that much higher (see
         // `MovePlanner::plan_move_telling`): the tip may be that much higher at either end.
@@ -130,75 +160,82 @@ impl MovePlanner<'_> {
             (pick_pitches.is_empty() || reaches(x, y, BLOCK_MM / 2.0, &pick_pitches))
                 && reaches(x, y, put_down, &put_down_pitches)
         });
-        let candidates = relay_spot_order(percept, &b, candidates);
+        candidates
+    }
+
+    /// The relay by spot `(x, y)`: the first leg there, and the second from there planned on
+    /// the board as the first leaves it (None when either fails there), or `Err` when the
+    /// block cannot be picked up at all.
+    fn relay_at(
+        &self,
+        budget: &mut PlanBudget,
+        mv: &Move,
+        percept: &Percept,
+        (x, y): (f64, f64),
+    ) -> Result<Option<Plan>, ()> {
+        let b = mv.pick;
         let azimuth = |x: f64, y: f64| y.atan2(x);
-        let pick_fails = std::cell::Cell::new(false);
-        candidates.into_iter().take(80).find_map(|(x, y)| {
-            if pick_fails.get() {
-                return None;
-            }
-            // Tilted, the fingers close across the arm's plane: a block that must land at a
-            // yaw relative to its place's azimuth is put down at the same yaw relative to
-            // the relay's, so that the same tilted pick works there.
-            let relay_yaw = mv
-                .place
-                .yaw_rad
-                .map(|w| w - azimuth(mv.place.x_mm, mv.place.y_mm) + azimuth(x, y));
-            let first = Move {
-                pick: b,
-                place: crate::tasks::PlaceTarget {
-                    x_mm: x,
-                    y_mm: y,
-                    support_z_mm: 0.0,
-                    yaw_rad: relay_yaw,
-                    // Wanted, not needed: the second move checks the yaw it really gets.
-                    yaw_must_match: false,
-                    pitches_deg: relay_pitches.to_vec(),
-                },
-                purpose: format!(
-                    "{:?} to a relay spot first (it cannot reach its place as held)",
-                    b.color
-                )
-                .to_lowercase(),
-            };
-            let plan = match self.plan_move_telling(budget, &first, Some(percept)) {
-                Ok(plan) => plan,
-                Err((_, picked)) => {
-                    // The block itself cannot be picked up (the pick is tried at every
-                    // pitch, whatever the spot): no other spot will do.
-                    pick_fails.set(!picked);
-                    return None;
-                }
-            };
-            // The yaw it lands with at the relay: it keeps its yaw relative to the fingers.
-            let kin = &self.arm.planner.kin;
-            let offset = grip_offset_rad(kin, &b, &plan.pick);
-            let relayed = SeenBlock {
+        // Tilted, the fingers close across the arm's plane: a block that must land at a yaw
+        // relative to its place's azimuth is put down at the same yaw relative to the
+        // relay's, so that the same tilted pick works there.
+        let relay_yaw = mv
+            .place
+            .yaw_rad
+            .map(|w| w - azimuth(mv.place.x_mm, mv.place.y_mm) + azimuth(x, y));
+        let first = Move {
+            pick: b,
+            place: crate::tasks::PlaceTarget {
                 x_mm: x,
                 y_mm: y,
-                top_z_mm: BLOCK_MM,
-                level: 1,
-                yaw_rad: closing_yaw(kin, &plan.place.at_rad) + offset,
-                ..b
-            };
-            // The second move is planned on the board as the first leaves it: the block at
-            // the relay spot, no longer where it was.
-            let mut after = percept.clone();
-            take_off(&mut after, &b);
-            after.blocks.push(relayed);
-            let then = Move {
-                pick: relayed,
-                ..mv.clone()
-            };
-            self.plan_move_seeing(budget, &then, Some(&after))
-                .ok()
-                .map(|then| Plan {
-                    then: Some(Box::new(then)),
-                    ..plan
-                })
-        })
+                support_z_mm: 0.0,
+                yaw_rad: relay_yaw,
+                // Wanted, not needed: the second move checks the yaw it really gets.
+                yaw_must_match: false,
+                pitches_deg: RELAY_PITCHES_DEG.to_vec(),
+            },
+            purpose: format!(
+                "{:?} to a relay spot first (it cannot reach its place as held)",
+                b.color
+            )
+            .to_lowercase(),
+        };
+        let plan = match self.plan_move_telling(budget, &first, Some(percept)) {
+            Ok(plan) => plan,
+            Err((_, picked)) => return if picked { Ok(None) } else { Err(()) },
+        };
+        // The yaw it lands with at the relay: it keeps its yaw relative to the fingers.
+        let kin = &self.arm.planner.kin;
+        let offset = grip_offset_rad(kin, &b, &plan.pick);
+        let relayed = SeenBlock {
+            x_mm: x,
+            y_mm: y,
+            top_z_mm: BLOCK_MM,
+            level: 1,
+            yaw_rad: closing_yaw(kin, &plan.place.at_rad) + offset,
+            ..b
+        };
+        // The second move is planned on the board as the first leaves it: the block at the
+        // relay spot, no longer where it was.
+        let mut after = percept.clone();
+        take_off(&mut after, &b);
+        after.blocks.push(relayed);
+        let then = Move {
+            pick: relayed,
+            ..mv.clone()
+        };
+        Ok(self
+            .plan_move_seeing(budget, &then, Some(&after))
+            .ok()
+            .map(|then| Plan {
+                then: Some(Box::new(then)),
+                ..plan
+            }))
     }
 }
+
+/// The pitches a relay's first leg puts the block down at, preferred first, degrees: level
+/// or pointing straight down (then the rest of the pitch search).
+const RELAY_PITCHES_DEG: [i32; 2] = [0, 90];
 
 /// The order relay spots `(distance, x, y)` for block `moving` are tried in: those with
 /// nothing seen on the line from the base to them first (put down level, the block is

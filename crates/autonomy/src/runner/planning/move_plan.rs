@@ -5,7 +5,7 @@
 
 use crate::clearance::{Holding, closed_fingers_clear, pose_is_clear};
 use crate::looks::is_same_block;
-use crate::planner::{Access, PlanError, Planner, closing_yaw, wrap_quarter};
+use crate::planner::{Access, AccessRequest, PlanError, Planner, closing_yaw, wrap_quarter};
 use crate::scene::{BLOCK_MM, Percept, SeenBlock};
 use crate::tasks::Move;
 use armlab_kinematics::{Elbow, JointVector, Target};
@@ -212,15 +212,15 @@ impl<'a> Search<'a> {
             .collect();
         let face_yaw = b.yaw_rad;
         let other_faces = self.other_faces;
-        let access = planner.access(
-            &self.block_name,
-            pick_tip + Vector3::new(0.0, 0.0, grasp_above_mm),
-            &pick_pitches,
-            false,
-            &self.heights,
-            &|pitch| planner.pick_approach_min_mm(pitch),
-            &|q| planner.roll_for_yaw_across(q, face_yaw, other_faces),
-            &|q| {
+        let access = planner.access(&AccessRequest {
+            what: &self.block_name,
+            tip: pick_tip + Vector3::new(0.0, 0.0, grasp_above_mm),
+            pitches_deg: &pick_pitches,
+            search: false,
+            heights_mm: &self.heights,
+            min_height: &|pitch| planner.pick_approach_min_mm(pitch),
+            roll_of: &|q| planner.roll_for_yaw_across(q, face_yaw, other_faces),
+            clear: &|q| {
                 let lifted = |s: &SeenBlock| is_same_block(s, &b);
                 // At the grasp itself, the fingers must also be able to close there.
                 let at_grasp =
@@ -237,8 +237,8 @@ impl<'a> Search<'a> {
                             )
                         }))
             },
-            &self.planner.from_rad,
-        );
+            hint: &self.planner.from_rad,
+        });
         match access {
             Ok(a) => {
                 found.picked = true;
@@ -348,17 +348,19 @@ impl<'a> Search<'a> {
                 || (d < BLOCK_MM && s.top_z_mm <= p.support_z_mm + SUPPORT_TOP_SLACK_MM)
         };
         let place_at = |tip: Vector3<f64>| {
-            planner.access(
-                &self.place_name,
+            planner.access(&AccessRequest {
+                what: &self.place_name,
                 tip,
-                &[place_pitch],
-                false,
-                &self.heights,
-                &|_| place_min,
-                &roll_of,
-                &|q| MovePlanner::clear_holding_in(planner, seen, q, &b, in_tool, &under_place),
-                &pick.above_rad,
-            )
+                pitches_deg: &[place_pitch],
+                search: false,
+                heights_mm: &self.heights,
+                min_height: &|_| place_min,
+                roll_of: &roll_of,
+                clear: &|q| {
+                    MovePlanner::clear_holding_in(planner, seen, q, &b, in_tool, &under_place)
+                },
+                hint: &pick.above_rad,
+            })
         };
         let place_tip = self.place_tip;
         // Where the tip goes so that the block's centre lands on the place. The tool's turn

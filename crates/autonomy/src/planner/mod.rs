@@ -3,11 +3,14 @@
 //! block's faces), with an approach point straight above so the last stretch is a vertical
 //! line. Never a pose below the board: every tip target is checked.
 
+mod access;
+
+pub use access::AccessRequest;
+
 use super::scene::BLOCK_MM;
-use armlab_kinematics::ik::{pitch_search_order, wrap_angle};
+use armlab_kinematics::ik::wrap_angle;
 use armlab_kinematics::{Elbow, IkError, Joint, JointVector, Kinematics, Target};
 use nalgebra::Vector3;
-use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
 /// Where the tool tip is and how the tool is turned.
@@ -19,13 +22,6 @@ pub struct ToolPose {
     pub pitch_rad: f64,
     /// Gripper roll, radians.
     pub roll_rad: f64,
-}
-
-/// One point of an approach's vertical line: its joints (or why it cannot be reached) and,
-/// once asked, whether the arm there stays off the blocks.
-struct LinePoint {
-    joints: Result<JointVector, IkError>,
-    clear: Option<bool>,
 }
 
 /// A vertical access to a point: the pose above it and the pose at it (the same roll, and
@@ -116,9 +112,9 @@ pub const LINE_LIMIT_MARGIN_RAD: f64 = 0.25 * std::f64::consts::PI / 180.0;
 /// A vertical access steeper than this (leaning back past vertical, which only picks near
 /// the base do) may turn the tool towards level on the way up, by one of
 /// [`TURNS_ON_THE_WAY_UP_DEG`], when it cannot keep its pitch, degrees.
-const TURNING_PAST_PITCH_DEG: i32 = 90;
+pub(crate) const TURNING_PAST_PITCH_DEG: i32 = 90;
 /// How far such an access turns between the block and the top of its line, degrees.
-const TURNS_ON_THE_WAY_UP_DEG: [f64; 2] = [25.0, 45.0];
+pub(crate) const TURNS_ON_THE_WAY_UP_DEG: [f64; 2] = [25.0, 45.0];
 
 /// What the planner needs to know.
 #[derive(Debug, Clone)]
@@ -132,7 +128,7 @@ pub struct Planner {
 impl Planner {
     /// Solves the tool at `tip` with `pitch`, roll chosen by `roll_of` (given the joints at
     /// roll 0), elbow up.
-    fn solve_at(
+    pub(crate) fn solve_at(
         &self,
         tip: Vector3<f64>,
         pitch_rad: f64,
@@ -164,7 +160,7 @@ impl Planner {
     /// Whether the arm joints at `q` stay [`LINE_LIMIT_MARGIN_RAD`] inside their limits: a
     /// straight line is checked every few millimetres, and between two checks a joint
     /// turning back near its limit could pass it.
-    fn keeps_off_limits(&self, q: &JointVector, pitch_rad: f64) -> Result<(), IkError> {
+    pub(crate) fn keeps_off_limits(&self, q: &JointVector, pitch_rad: f64) -> Result<(), IkError> {
         let l = &self.kin.limits;
         for j in [Joint::Shoulder, Joint::Elbow, Joint::Wrist] {
             let (i, a) = (j.index(), q[j.index()]);
@@ -185,158 +181,6 @@ impl Planner {
             }
         }
         Ok(())
-    }
-
-    /// A vertical access to `tip`: the first pitch in `pitches_deg` (then, when `search`, the
-    /// rest of the pitch search) and the highest approach in `heights_mm` whose whole
-    /// vertical line is reachable.
-    #[allow(clippy::too_many_arguments)]
-    pub fn access(
-        &self,
-        what: &str,
-        tip: Vector3<f64>,
-        pitches_deg: &[i32],
-        search: bool,
-        heights_mm: &[f64],
-        min_height: &dyn Fn(f64) -> f64,
-        roll_of: &dyn Fn(&JointVector) -> f64,
-        clear: &dyn Fn(&JointVector) -> bool,
-        hint: &JointVector,
-    ) -> Result<Access, PlanError> {
-        let mut order: Vec<i32> = pitches_deg.to_vec();
-        if search {
-            for p in pitch_search_order() {
-                if !order.contains(&p) {
-                    order.push(p);
-                }
-            }
-        }
-        let mut closest: Option<IkError> = None;
-        let mut below = false;
-        let mut was_blocked = false;
-        for pitch_deg in order {
-            let pitch = f64::from(pitch_deg).to_radians();
-            if tip.z < min_tip_z_mm(pitch, self.finger_past_tip_mm) {
-                below = true;
-                continue;
-            }
-            let (first_rad, first_roll) = match self.solve_at(tip, pitch, roll_of, hint) {
-                Ok(x) => x,
-                Err(e) => {
-                    closest.get_or_insert(e);
-                    continue;
-                }
-            };
-            // Pointing down, a quarter turn of the roll grips the same cube across its other
-            // faces: when the fingers would hit a neighbour one way, they may fit the other.
-            let mut rolls = vec![(first_rad, first_roll)];
-            if pitch_deg == 90 {
-                for turn in [FRAC_PI_2, -FRAC_PI_2] {
-                    if let Ok(x) = self.solve_at(tip, pitch, &|_| first_roll + turn, hint) {
-                        rolls.push(x);
-                    }
-                }
-            }
-            // Leaning back near the base, the wrist soon cannot hold the pitch on the way up:
-            // the line may turn the tool towards level as it rises instead (about the
-            // fingers' closing direction, so the open fingers stay beside the block's faces).
-            let mut tops = vec![pitch];
-            if pitch_deg > TURNING_PAST_PITCH_DEG {
-                tops.extend(
-                    TURNS_ON_THE_WAY_UP_DEG
-                        .iter()
-                        .map(|d| pitch - d.to_radians()),
-                );
-            }
-            for ((at_rad, roll), top) in rolls
-                .iter()
-                .flat_map(|&r| tops.iter().map(move |&t| (r, t)))
-            {
-                let turning = top != pitch;
-                // The heights' vertical lines share their points (every 5 mm up from the
-                // tip): each point is solved and checked once, not once per height (a
-                // turning line's points depend on its height too).
-                let mut seen_at: HashMap<(i64, i64), LinePoint> = HashMap::new();
-                for &h in heights_mm.iter().filter(|&&h| h >= min_height(pitch)) {
-                    let above = tip + Vector3::new(0.0, 0.0, h);
-                    // The whole vertical stretch must be reachable at this pitch and roll.
-                    let n = (h / 5.0).ceil().max(1.0) as usize;
-                    let mut blocked = false;
-                    let line = (0..=n).try_for_each(|k| {
-                        let up_mm = h * k as f64 / n as f64;
-                        let pitch_there = pitch + (top - pitch) * up_mm / h;
-                        let key = (
-                            (up_mm * 1000.0).round() as i64,
-                            if turning { h.round() as i64 } else { 0 },
-                        );
-                        let point = seen_at.entry(key).or_insert_with(|| LinePoint {
-                            joints: self
-                                .solve_at(
-                                    tip + Vector3::new(0.0, 0.0, up_mm),
-                                    pitch_there,
-                                    &|_| roll,
-                                    &at_rad,
-                                )
-                                .and_then(|(q, _)| {
-                                    self.keeps_off_limits(&q, pitch_there).map(|()| q)
-                                }),
-                            clear: None,
-                        });
-                        let q = point.joints.clone()?;
-                        // Every few samples: does the arm stay off the other blocks?
-                        if k % 3 == 0 && !*point.clear.get_or_insert_with(|| clear(&q)) {
-                            blocked = true;
-                        }
-                        Ok(())
-                    });
-                    if let Err(e) = line {
-                        closest.get_or_insert(e);
-                        continue;
-                    }
-                    if blocked {
-                        was_blocked = true;
-                        continue;
-                    }
-                    let Ok((above_rad, _)) = self.solve_at(above, top, &|_| roll, &at_rad) else {
-                        continue;
-                    };
-                    return Ok(Access {
-                        above: ToolPose {
-                            tip_mm: above,
-                            pitch_rad: top,
-                            roll_rad: roll,
-                        },
-                        at: ToolPose {
-                            tip_mm: tip,
-                            pitch_rad: pitch,
-                            roll_rad: roll,
-                        },
-                        above_rad,
-                        at_rad,
-                    });
-                }
-            }
-        }
-        if was_blocked {
-            return Err(PlanError::Blocked {
-                what: what.to_string(),
-            });
-        }
-        if below && closest.is_none() {
-            return Err(PlanError::BelowBoard {
-                what: what.to_string(),
-                z_mm: tip.z,
-            });
-        }
-        Err(PlanError::Unreachable {
-            what: what.to_string(),
-            x_mm: tip.x,
-            y_mm: tip.y,
-            z_mm: tip.z,
-            reason: closest.unwrap_or(IkError::UnsupportedGeometry {
-                what: "no pitch tried".into(),
-            }),
-        })
     }
 
     /// The roll that turns the fingers across faces of yaw `face_yaw_rad` (mod 90 deg) when
@@ -405,17 +249,17 @@ mod tests {
         let tip = Vector3::new(120.0, 80.0, 19.0);
         let yaw = 20f64.to_radians();
         let a = p
-            .access(
-                "block",
+            .access(&AccessRequest {
+                what: "block",
                 tip,
-                &[90, 0],
-                true,
-                &[110.0, 60.0, 40.0],
-                &|_| 0.0,
-                &|q| p.roll_for_yaw(q, yaw),
-                &|_| true,
-                &[0.0; 6],
-            )
+                pitches_deg: &[90, 0],
+                search: true,
+                heights_mm: &[110.0, 60.0, 40.0],
+                min_height: &|_| 0.0,
+                roll_of: &|q| p.roll_for_yaw(q, yaw),
+                clear: &|_| true,
+                hint: &[0.0; 6],
+            })
             .unwrap();
         assert!((a.at.pitch_rad - FRAC_PI_2).abs() < 1e-9);
         assert!(a.above.tip_mm.z > 50.0, "{}", a.above.tip_mm.z);
@@ -435,46 +279,46 @@ mod tests {
     fn far_blocks_fall_back_to_a_lower_pitch_and_the_board_is_never_entered() {
         let p = planner();
         let a = p
-            .access(
-                "block",
-                Vector3::new(280.0, 0.0, 19.0),
-                &[90, 0],
-                true,
-                &[110.0, 60.0, 30.0],
-                &|_| 0.0,
-                &|_| 0.0,
-                &|_| true,
-                &[0.0; 6],
-            )
+            .access(&AccessRequest {
+                what: "block",
+                tip: Vector3::new(280.0, 0.0, 19.0),
+                pitches_deg: &[90, 0],
+                search: true,
+                heights_mm: &[110.0, 60.0, 30.0],
+                min_height: &|_| 0.0,
+                roll_of: &|_| 0.0,
+                clear: &|_| true,
+                hint: &[0.0; 6],
+            })
             .unwrap();
         assert!(a.at.pitch_rad < 80f64.to_radians());
-        let e = p.access(
-            "block",
-            Vector3::new(100.0, 0.0, 5.0),
-            &[90],
-            true,
-            &[50.0],
-            &|_| 0.0,
-            &|_| 0.0,
-            &|_| true,
-            &[0.0; 6],
-        );
+        let e = p.access(&AccessRequest {
+            what: "block",
+            tip: Vector3::new(100.0, 0.0, 5.0),
+            pitches_deg: &[90],
+            search: true,
+            heights_mm: &[50.0],
+            min_height: &|_| 0.0,
+            roll_of: &|_| 0.0,
+            clear: &|_| true,
+            hint: &[0.0; 6],
+        });
         // Pointing down the fingertips would be 10 mm under the board; lower pitches may still
         // reach it, but never with the fingers below z = 0.
         if let Ok(a) = e {
             assert!(a.at.tip_mm.z >= min_tip_z_mm(a.at.pitch_rad, 15.0));
         }
-        let e = p.access(
-            "block",
-            Vector3::new(500.0, 0.0, 19.0),
-            &[90],
-            true,
-            &[50.0],
-            &|_| 0.0,
-            &|_| 0.0,
-            &|_| true,
-            &[0.0; 6],
-        );
+        let e = p.access(&AccessRequest {
+            what: "block",
+            tip: Vector3::new(500.0, 0.0, 19.0),
+            pitches_deg: &[90],
+            search: true,
+            heights_mm: &[50.0],
+            min_height: &|_| 0.0,
+            roll_of: &|_| 0.0,
+            clear: &|_| true,
+            hint: &[0.0; 6],
+        });
         assert!(matches!(e, Err(PlanError::Unreachable { .. })));
     }
 }
