@@ -5,7 +5,7 @@
 
 #![allow(clippy::unwrap_used)]
 
-use armlab::config::ArmConfig;
+use armlab::config::{ArmConfig, ConfigError};
 use armlab::sim::{LayoutRules, SimConfig, SimKinect, SimWorld, TaskId, generate};
 use armlab::tui::app::{App, Effect, LogLevel, Msg, Saved};
 use armlab::tui::calib::CalibStep;
@@ -302,7 +302,10 @@ fn calibration_wizard_takes_points_solves_and_asks_to_save() {
     b.calib.step = CalibStep::World;
     b.update(Msg::Saved(Saved::Camera {
         path: "/read-only/camera.toml".into(),
-        result: Err("cannot write \"/read-only/camera.toml\"".into()),
+        result: Err(Arc::new(ConfigError::Write {
+            path: "/read-only/camera.toml".into(),
+            source: std::io::Error::from(std::io::ErrorKind::PermissionDenied),
+        })),
     }));
     assert_eq!(b.calib.step, CalibStep::World);
     assert!(

@@ -170,13 +170,13 @@ impl Desk {
                     let result = path
                         .save(&self.real(&file))
                         .map(|()| path)
-                        .map_err(|e| e.to_string());
+                        .map_err(std::sync::Arc::new);
                     Some(Msg::Saved(Saved::Path { file, result }))
                 }
                 Effect::LoadPath { file } => {
                     let result = TaughtPath::load(&self.real(&file))
                         .map(Box::new)
-                        .map_err(|e| e.to_string());
+                        .map_err(std::sync::Arc::new);
                     Some(Msg::PathLoaded { file, result })
                 }
                 Effect::SaveReplayCsv { file, samples } => {

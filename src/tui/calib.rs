@@ -15,10 +15,11 @@ use super::app::{App, Effect, LogLevel};
 use super::keymap;
 use super::keys::{Binding, CalibAction};
 use super::layout;
+use super::msg::FileError;
 use super::screen::Screen;
 use super::vision_setup::VisionSetup;
 use crate::vision::pick::{rgb_to_depth_px, surface_depth_raw};
-use crate::vision::{CalibrationInput, CameraCalibration, Intrinsics};
+use crate::vision::{CalibrationError, CalibrationInput, CameraCalibration, Intrinsics};
 use crossterm::event::{MouseButton, MouseEvent, MouseEventKind};
 use std::path::PathBuf;
 
@@ -70,7 +71,7 @@ pub struct CalibWizard {
     /// Text typed into the selected coordinate.
     pub editing: Option<String>,
     /// The solution from the points, or why there is none.
-    pub solution: Option<Result<Box<CameraCalibration>, String>>,
+    pub solution: Option<Result<Box<CameraCalibration>, CalibrationError>>,
     /// Index into [`DEPTH_GAINS`].
     pub gain_index: usize,
     /// Where the accepted calibration was saved.
@@ -213,11 +214,7 @@ impl CalibWizard {
             made_at: None,
             use_extrinsics: None,
         };
-        self.solution = Some(
-            CameraCalibration::solve(&input)
-                .map(Box::new)
-                .map_err(|e| e.to_string()),
-        );
+        self.solution = Some(CameraCalibration::solve(&input).map(Box::new));
     }
 }
 
@@ -408,7 +405,7 @@ impl App {
     pub(super) fn calib_saved(
         &mut self,
         path: PathBuf,
-        result: Result<Box<CameraCalibration>, String>,
+        result: Result<Box<CameraCalibration>, FileError>,
     ) {
         match result {
             Ok(c) => {

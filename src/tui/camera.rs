@@ -47,22 +47,32 @@ pub struct CameraHandle {
     _keep: Option<watch::Sender<CameraFeed>>,
 }
 
-/// How to open the chosen camera; an error in words when it cannot be used at all here.
+/// Why the console has no camera at all (the camera thread is not started).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum NoCamera {
+    /// The operator chose none.
+    #[error(
+        "no camera (--camera none). Start armlab with --camera sim, files:RGB,DEPTH, dir:PATH, v4l2:/dev/video0 or openni2:0, or set camera in ~/.config/armlab/config.toml"
+    )]
+    NoneChosen,
+    /// The simulated camera was chosen for a real arm.
+    #[error(
+        "--camera sim needs the simulator, but armlab drives a real arm; choose a real camera (v4l2:/dev/video0, openni2:0) or files"
+    )]
+    SimWithoutSimulator,
+}
+
+/// How to open the chosen camera, or why it cannot be used at all here.
 pub fn opener(
     spec: &CameraSpec,
     world: Option<(SharedWorld, SharedClock)>,
-) -> Result<(String, Opener), String> {
+) -> Result<(String, Opener), NoCamera> {
     Ok(match spec.clone() {
-        CameraSpec::None => {
-            return Err(
-                "no camera (--camera none). Start armlab with --camera sim, files:RGB,DEPTH, dir:PATH, v4l2:/dev/video0 or openni2:0, or set camera in ~/.config/armlab/config.toml".into(),
-            );
-        }
+        CameraSpec::None => return Err(NoCamera::NoneChosen),
         CameraSpec::Sim => {
             let Some((world, clock)) = world else {
-                return Err(
-                    "--camera sim needs the simulator, but armlab drives a real arm; choose a real camera (v4l2:/dev/video0, openni2:0) or files".into(),
-                );
+                return Err(NoCamera::SimWithoutSimulator);
             };
             let cfg = world
                 .lock()
@@ -98,10 +108,10 @@ pub fn opener(
 }
 
 /// A feed that only says why there is no camera.
-pub fn absent(why: String) -> CameraHandle {
+pub fn absent(why: &NoCamera) -> CameraHandle {
     let (tx, feed) = watch::channel(CameraFeed {
         source: "no camera".into(),
-        error: Some(why),
+        error: Some(why.to_string()),
         ..CameraFeed::default()
     });
     let (want, _) = watch::channel(false);
@@ -194,4 +204,24 @@ pub fn spawn_camera(source: String, mut open: Opener) -> std::io::Result<CameraH
         want,
         _keep: None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_camera_that_cannot_be_used_here_says_which_and_what_to_do() {
+        assert_eq!(
+            opener(&CameraSpec::None, None).err(),
+            Some(NoCamera::NoneChosen)
+        );
+        let sim = opener(&CameraSpec::Sim, None).err();
+        assert_eq!(sim, Some(NoCamera::SimWithoutSimulator));
+        let feed = absent(&NoCamera::SimWithoutSimulator).feed.borrow().clone();
+        assert!(
+            feed.error
+                .is_some_and(|e| e.starts_with("--camera sim needs the simulator")),
+        );
+    }
 }

@@ -5,13 +5,14 @@
 
 use super::app::{App, Effect, LogLevel, Msg, Saved, SimRequest};
 use super::pilot_link::{Perception, PilotLink};
+pub use super::saved_paths::list_paths;
 use crate::arm::ControlHandle;
 use crate::autonomy::pilot::{PilotEvent, PilotRequest};
 use crate::autonomy::teach::{TaughtPath, path_csv};
 use crate::config::atomic_write;
 use crate::sim::{RefereeRules, RunFacts, SharedWorld, referee};
 use std::collections::VecDeque;
-use std::path::Path;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Longest wait for the blocks to come to rest before a finished run is judged.
@@ -111,7 +112,7 @@ impl Runtime {
                 match &self.world {
                     Some(w) => {
                         if let Err(e) = apply_sim(w, req) {
-                            app.log(LogLevel::Error, e);
+                            app.log(LogLevel::Error, e.to_string());
                         }
                     }
                     None => app.log(LogLevel::Warn, "no simulator to change"),
@@ -127,30 +128,25 @@ impl Runtime {
             }
             Effect::ListPaths { dir } => Some(Msg::PathNames(list_paths(&dir))),
             Effect::LoadPath { file } => {
-                let result = TaughtPath::load(&file)
-                    .map(Box::new)
-                    .map_err(|e| e.to_string());
+                let result = TaughtPath::load(&file).map(Box::new).map_err(Arc::new);
                 Some(Msg::PathLoaded { file, result })
             }
             Effect::SavePath { file, path } => {
-                let result = path.save(&file).map(|()| path).map_err(|e| e.to_string());
+                let result = path.save(&file).map(|()| path).map_err(Arc::new);
                 Some(Msg::Saved(Saved::Path { file, result }))
             }
             Effect::SaveReplayCsv { file, samples } => {
                 let result = atomic_write(&file, path_csv(&samples).as_bytes())
                     .map(|()| samples.len())
-                    .map_err(|e| e.to_string());
+                    .map_err(Arc::new);
                 Some(Msg::Saved(Saved::ReplayCsv { file, result }))
             }
             Effect::SaveCamera { path, calib } => {
-                let result = calib.save(&path).map(|()| calib).map_err(|e| e.to_string());
+                let result = calib.save(&path).map(|()| calib).map_err(Arc::new);
                 Some(Msg::Saved(Saved::Camera { path, result }))
             }
             Effect::SaveColors { path, colors } => {
-                let result = colors
-                    .save(&path)
-                    .map(|()| colors)
-                    .map_err(|e| e.to_string());
+                let result = colors.save(&path).map(|()| colors).map_err(Arc::new);
                 Some(Msg::Saved(Saved::Colors { path, result }))
             }
             Effect::Quit => None,
@@ -182,52 +178,21 @@ impl Runtime {
     }
 }
 
+/// Why the simulated world could not be changed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimChangeError {
+    /// A thread panicked while holding the world.
+    #[error("the simulator stopped (its lock is poisoned); restart armlab")]
+    Poisoned,
+}
+
 /// Carries out a request on the simulated world (the lock is held only for the change).
-fn apply_sim(world: &SharedWorld, req: SimRequest) -> Result<(), String> {
-    let mut w = world
-        .lock()
-        .map_err(|_| "the simulator stopped (its lock is poisoned); restart armlab".to_string())?;
+fn apply_sim(world: &SharedWorld, req: SimRequest) -> Result<(), SimChangeError> {
+    let mut w = world.lock().map_err(|_| SimChangeError::Poisoned)?;
     match req {
         SimRequest::Load(layout) => w.load_layout(&layout),
         SimRequest::Reset => w.reset_layout(),
     }
     Ok(())
-}
-
-/// The names of the `.toml` files in `dir`, sorted; none when it does not exist yet.
-pub fn list_paths(dir: &Path) -> Result<Vec<String>, String> {
-    let entries = match std::fs::read_dir(dir) {
-        Ok(e) => e,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(format!("cannot list {}: {e}", dir.display())),
-    };
-    let mut names: Vec<String> = entries
-        .filter_map(Result::ok)
-        .filter_map(|e| {
-            let p = e.path();
-            (p.extension().is_some_and(|x| x == "toml"))
-                .then(|| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
-                .flatten()
-        })
-        .collect();
-    names.sort();
-    Ok(names)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn saved_paths_are_listed_by_name() {
-        let dir = tempfile::tempdir().unwrap();
-        assert_eq!(list_paths(&dir.path().join("none")), Ok(Vec::new()));
-        for f in ["b.toml", "a.toml", "a-executed-slow.csv", ".hidden.tmp"] {
-            std::fs::write(dir.path().join(f), "").unwrap();
-        }
-        assert_eq!(
-            list_paths(dir.path()),
-            Ok(vec!["a".to_string(), "b".to_string()])
-        );
-    }
 }

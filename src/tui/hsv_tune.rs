@@ -6,6 +6,7 @@
 use super::app::{App, Effect, LogLevel};
 use super::keys::HsvAction;
 use super::layout;
+use super::msg::FileError;
 use crate::vision::hsv::HsvRange;
 use crate::vision::tune::{hsv_at, range_contains};
 use crate::vision::{BlockColour, ColorsConfig};
@@ -209,7 +210,12 @@ impl App {
                         colors: c.clone(),
                     }],
                     None => {
-                        let why = self.vision.colors_error.clone().unwrap_or_default();
+                        let why = self
+                            .vision
+                            .colors_error
+                            .as_ref()
+                            .map(ToString::to_string)
+                            .unwrap_or_default();
                         self.hsv_note(LogLevel::Warn, format!("nothing to save: {why}"));
                         Vec::new()
                     }
@@ -223,7 +229,7 @@ impl App {
     pub(super) fn colors_saved(
         &mut self,
         path: PathBuf,
-        result: Result<Arc<ColorsConfig>, String>,
+        result: Result<Arc<ColorsConfig>, FileError>,
     ) {
         match result {
             Ok(c) => {

@@ -19,6 +19,7 @@ pub mod msg;
 pub mod pilot_link;
 pub mod preview;
 mod preview_spec;
+pub mod saved_paths;
 pub mod screen;
 pub mod tasks;
 pub mod teach;
@@ -201,7 +202,7 @@ fn run_with_arm<H: ArmHardware + 'static>(
     });
     let cam = match camera::opener(&spec, world.clone().map(|w| (w, clock.clone()))) {
         Ok((what, open)) => camera::spawn_camera(what, open).map_err(ConsoleError::Thread)?,
-        Err(why) => camera::absent(why),
+        Err(why) => camera::absent(&why),
     };
     let names = Theme::names(user_theme_dir().as_deref());
     let mut app =
@@ -247,16 +248,11 @@ fn run_with_arm<H: ArmHardware + 'static>(
         }
     };
     let control = spawn_control_loop_with(controller, clock, CONTROL_PERIOD, Some(Box::new(pilot)));
-    for e in [
-        &app.vision.calib_error,
-        &app.vision.colors_error,
-        &pilot_warning,
-    ]
-    .into_iter()
-    .flatten()
-    .cloned()
-    .collect::<Vec<_>>()
-    {
+    let setup_errors = [&app.vision.calib_error, &app.vision.colors_error]
+        .into_iter()
+        .flatten()
+        .map(ToString::to_string);
+    for e in setup_errors.chain(pilot_warning).collect::<Vec<_>>() {
         app.log(app::LogLevel::Warn, e);
     }
     if let Some(w) = &world {

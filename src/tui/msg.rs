@@ -3,14 +3,20 @@
 
 use super::camera::CameraFeed;
 use super::preview::PreviewSet;
+use super::saved_paths::ListPathsError;
 use crate::arm::{ArmCommand, ArmEvent, ArmTelemetry};
 use crate::autonomy::pilot::{PilotEvent, PilotRequest};
 use crate::autonomy::teach::{PathSample, TaughtPath};
+use crate::config::ConfigError;
 use crate::sim::{Layout, RunFacts, RunReport, SimSnapshot};
 use crate::vision::{CameraCalibration, ColorsConfig};
 use crossterm::event::{KeyEvent, MouseEvent};
 use std::path::PathBuf;
 use std::sync::Arc;
+
+/// Why a file the console read or wrote could not be (shared, so a message that carries it
+/// can be cloned).
+pub type FileError = Arc<ConfigError>;
 
 /// Something that happened, for the update logic.
 #[derive(Debug, Clone)]
@@ -41,13 +47,13 @@ pub enum Msg {
     Report(Box<RunReport>),
     /// The names of the saved paths (file names without `.toml`), or why they cannot be
     /// listed.
-    PathNames(Result<Vec<String>, String>),
+    PathNames(Result<Vec<String>, ListPathsError>),
     /// A taught path was read, or could not be.
     PathLoaded {
         /// The file.
         file: PathBuf,
         /// The path, or why not.
-        result: Result<Box<TaughtPath>, String>,
+        result: Result<Box<TaughtPath>, FileError>,
     },
 }
 
@@ -59,28 +65,28 @@ pub enum Saved {
         /// Where.
         path: PathBuf,
         /// The calibration written, or why not.
-        result: Result<Box<CameraCalibration>, String>,
+        result: Result<Box<CameraCalibration>, FileError>,
     },
     /// `colors.toml`.
     Colors {
         /// Where.
         path: PathBuf,
         /// The thresholds written, or why not.
-        result: Result<Arc<ColorsConfig>, String>,
+        result: Result<Arc<ColorsConfig>, FileError>,
     },
     /// A taught path.
     Path {
         /// Where.
         file: PathBuf,
         /// The path written, or why not.
-        result: Result<Box<TaughtPath>, String>,
+        result: Result<Box<TaughtPath>, FileError>,
     },
     /// The executed path of a replay, as CSV.
     ReplayCsv {
         /// Where.
         file: PathBuf,
         /// Rows written, or why not.
-        result: Result<usize, String>,
+        result: Result<usize, FileError>,
     },
 }
 

@@ -6,12 +6,12 @@
 //! Nothing here reads the simulator's truth.
 
 use super::camera::CameraFeed;
-use super::vision_setup::VisionSetup;
+use super::vision_setup::{SetupError, VisionSetup};
 use crate::autonomy::AutonomyConfig;
 use crate::autonomy::pilot::{Eyes, Pilot, PilotEvent, PilotRequest};
 use crate::autonomy::scene::Percept;
 use crate::config::ArmConfig;
-use crate::vision::{BoardRegion, CameraCalibration, ColorsConfig, Detector};
+use crate::vision::{BoardRegion, CameraCalibration, ColorsConfig, Detector, VisionError};
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::mpsc;
@@ -29,9 +29,27 @@ pub struct Perception {
     /// Changes whenever the calibration or the thresholds change.
     pub revision: u64,
     /// The camera calibration, or why there is none.
-    pub calib: Result<Arc<CameraCalibration>, String>,
+    pub calib: Result<Arc<CameraCalibration>, SetupError>,
     /// The colour thresholds, or why there are none.
-    pub colors: Result<Arc<ColorsConfig>, String>,
+    pub colors: Result<Arc<ColorsConfig>, SetupError>,
+}
+
+/// Why the pilot's eyes could not look.
+#[derive(Debug, Clone, thiserror::Error)]
+#[non_exhaustive]
+pub enum LookError {
+    /// No calibration or no thresholds to detect with.
+    #[error("cannot look: {0}")]
+    NotSetUp(SetupError),
+    /// The detector refused the calibration or the frame size.
+    #[error("cannot set up the detector: {0}")]
+    Detector(Arc<VisionError>),
+    /// Detection failed on the frame.
+    #[error("{0}")]
+    Detection(Arc<VisionError>),
+    /// The camera has failed for longer than [`CAMERA_ERROR_GRACE`].
+    #[error("camera: {0}")]
+    Camera(String),
 }
 
 impl Perception {
@@ -39,16 +57,14 @@ impl Perception {
     pub fn of(v: &VisionSetup) -> Self {
         Perception {
             revision: v.revision,
-            calib: v.calib.clone().ok_or_else(|| {
-                v.calib_error
-                    .clone()
-                    .unwrap_or_else(|| "no camera calibration loaded".into())
-            }),
-            colors: v.colors.clone().ok_or_else(|| {
-                v.colors_error
-                    .clone()
-                    .unwrap_or_else(|| "no colour thresholds loaded".into())
-            }),
+            calib: v
+                .calib
+                .clone()
+                .ok_or_else(|| v.calib_error.clone().unwrap_or(SetupError::NoCalibration)),
+            colors: v
+                .colors
+                .clone()
+                .ok_or_else(|| v.colors_error.clone().unwrap_or(SetupError::NoThresholds)),
         }
     }
 }
@@ -80,24 +96,24 @@ impl ConsoleEyes {
         }
     }
 
-    fn detector(&mut self, size: (u32, u32)) -> Result<&Detector, String> {
+    fn detector(&mut self, size: (u32, u32)) -> Result<&Detector, LookError> {
         let s = self.settings.borrow().clone();
-        let fresh = self
+        let kept = self
             .detector
-            .as_ref()
-            .is_some_and(|(rev, sz, _)| *rev == s.revision && *sz == size);
-        if !fresh {
-            let calib = s.calib.map_err(|e| format!("cannot look: {e}"))?;
-            let colors = s.colors.map_err(|e| format!("cannot look: {e}"))?;
-            let region = BoardRegion::from_params(&colors.board);
-            let d = Detector::new(&calib, &colors, &region, size.0, size.1)
-                .map_err(|e| format!("cannot set up the detector: {e}"))?;
-            self.detector = Some((s.revision, size, d));
-        }
-        match &self.detector {
-            Some((_, _, d)) => Ok(d),
-            None => Err("no detector".into()),
-        }
+            .take()
+            .filter(|(rev, sz, _)| *rev == s.revision && *sz == size);
+        let entry = match kept {
+            Some(entry) => entry,
+            None => {
+                let calib = s.calib.map_err(LookError::NotSetUp)?;
+                let colors = s.colors.map_err(LookError::NotSetUp)?;
+                let region = BoardRegion::from_params(&colors.board);
+                let d = Detector::new(&calib, &colors, &region, size.0, size.1)
+                    .map_err(|e| LookError::Detector(Arc::new(e)))?;
+                (s.revision, size, d)
+            }
+        };
+        Ok(&self.detector.insert(entry).2)
     }
 }
 
@@ -124,16 +140,21 @@ impl Eyes for ConsoleEyes {
         let Some(frame) = frame else {
             return match error {
                 Some(e) if asked_at.elapsed() >= CAMERA_ERROR_GRACE => {
-                    Some(Err(format!("camera: {e}")))
+                    Some(Err(LookError::Camera(e).to_string()))
                 }
                 _ => None,
             };
         };
-        let detections = match self.detector((frame.width, frame.height)) {
-            Ok(d) => d.detect(&frame).map_err(|e| e.to_string()),
-            Err(e) => Err(e),
-        };
-        Some(detections.map(|d| Percept::from_detections(frame.time_s, &d)))
+        let detections = self.detector((frame.width, frame.height)).and_then(|d| {
+            d.detect(&frame)
+                .map_err(|e| LookError::Detection(Arc::new(e)))
+        });
+        // The pilot's eyes speak in words (the autonomy crate knows nothing of the console).
+        Some(
+            detections
+                .map(|d| Percept::from_detections(frame.time_s, &d))
+                .map_err(|e| e.to_string()),
+        )
     }
 }
 

@@ -7,6 +7,8 @@
 
 use super::app::{App, Effect, LogLevel};
 use super::keys::TeachAction;
+use super::msg::FileError;
+use super::saved_paths::ListPathsError;
 use super::teach_replay::ReplayView;
 use crate::autonomy::pilot::{PilotRequest, ReplayRequest};
 use crate::autonomy::teach::{GripState, ReplaySpeed, TaughtPath, Waypoint};
@@ -27,7 +29,7 @@ pub enum PromptKind {
 }
 
 /// The name prompt.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct NamePrompt {
     /// Save or load.
     pub kind: PromptKind,
@@ -36,7 +38,7 @@ pub struct NamePrompt {
     /// Saved paths' names, once listed.
     pub names: Vec<String>,
     /// Why the saved paths could not be listed.
-    pub list_error: Option<String>,
+    pub list_error: Option<ListPathsError>,
     /// Which saved name ↑/↓ last put in.
     pub pick: Option<usize>,
     /// Loading would drop unsaved waypoints: Enter again to go on.
@@ -124,23 +126,50 @@ impl Teacher {
     }
 }
 
+/// Why a typed name cannot be a path's file name.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum NameError {
+    /// Nothing was typed.
+    #[error("type a name first (letters, digits, - and _)")]
+    Empty,
+    /// More than [`MAX_NAME_CHARS`] characters.
+    #[error("the name \"{name}\" is longer than {max} characters")]
+    TooLong {
+        /// The name typed.
+        name: String,
+        /// The most characters a name may have.
+        max: usize,
+    },
+    /// A character a file name here cannot hold.
+    #[error("the name \"{name}\" holds \"{found}\": use letters, digits, - and _")]
+    BadChar {
+        /// The name typed.
+        name: String,
+        /// The first character that is not a letter, a digit, `-` or `_`.
+        found: char,
+    },
+}
+
 /// Whether a name can be a file name here: letters, digits, `-` and `_`, 1 to 40 of them.
-pub fn check_name(name: &str) -> Result<(), String> {
+pub fn check_name(name: &str) -> Result<(), NameError> {
     if name.is_empty() {
-        return Err("type a name first (letters, digits, - and _)".into());
+        return Err(NameError::Empty);
     }
     if name.chars().count() > MAX_NAME_CHARS {
-        return Err(format!(
-            "the name \"{name}\" is longer than {MAX_NAME_CHARS} characters"
-        ));
+        return Err(NameError::TooLong {
+            name: name.to_string(),
+            max: MAX_NAME_CHARS,
+        });
     }
-    if let Some(c) = name
+    if let Some(found) = name
         .chars()
         .find(|c| !(c.is_ascii_alphanumeric() || *c == '-' || *c == '_'))
     {
-        return Err(format!(
-            "the name \"{name}\" holds \"{c}\": use letters, digits, - and _"
-        ));
+        return Err(NameError::BadChar {
+            name: name.to_string(),
+            found,
+        });
     }
     Ok(())
 }
@@ -439,7 +468,7 @@ impl App {
             return Vec::new();
         };
         if let Err(e) = check_name(&p.text) {
-            self.teach_note(LogLevel::Warn, e);
+            self.teach_note(LogLevel::Warn, e.to_string());
             return Vec::new();
         }
         let file = self.paths_dir().join(format!("{}.toml", p.text));
@@ -471,7 +500,7 @@ impl App {
     }
 
     /// The saved paths' names arrived.
-    pub(super) fn path_names(&mut self, result: Result<Vec<String>, String>) {
+    pub(super) fn path_names(&mut self, result: Result<Vec<String>, ListPathsError>) {
         if let Some(p) = self.teach.prompt.as_mut() {
             match result {
                 Ok(n) => {
@@ -484,7 +513,11 @@ impl App {
     }
 
     /// A path was read.
-    pub(super) fn path_loaded(&mut self, file: PathBuf, result: Result<Box<TaughtPath>, String>) {
+    pub(super) fn path_loaded(
+        &mut self,
+        file: PathBuf,
+        result: Result<Box<TaughtPath>, FileError>,
+    ) {
         match result {
             Ok(path) => {
                 let n = path.waypoints.len();
@@ -502,7 +535,7 @@ impl App {
     }
 
     /// A path was written.
-    pub(super) fn path_saved(&mut self, file: PathBuf, result: Result<Box<TaughtPath>, String>) {
+    pub(super) fn path_saved(&mut self, file: PathBuf, result: Result<Box<TaughtPath>, FileError>) {
         match result {
             Ok(path) => {
                 self.teach.path.name = path.name;
@@ -537,10 +570,18 @@ mod tests {
     #[test]
     fn names_are_plain_file_names() {
         assert!(check_name("square-2_b").is_ok());
-        assert!(check_name("").unwrap_err().contains("type a name"));
+        assert_eq!(check_name(""), Err(NameError::Empty));
         let e = check_name("a/b").unwrap_err();
-        assert!(e.contains("\"a/b\"") && e.contains("\"/\""), "{e}");
-        assert!(check_name(&"x".repeat(41)).unwrap_err().contains("40"));
+        assert_eq!(
+            e,
+            NameError::BadChar {
+                name: "a/b".into(),
+                found: '/'
+            }
+        );
+        assert!(e.to_string().contains("\"a/b\" holds \"/\""), "{e}");
+        let long = check_name(&"x".repeat(41)).unwrap_err();
+        assert!(matches!(long, NameError::TooLong { max: 40, .. }), "{long}");
     }
 
     #[test]

@@ -5,6 +5,7 @@
 //! per speed (`NAME-executed-slow.csv`), so slow and fast can be compared.
 
 use super::app::{App, Effect, LogLevel};
+use super::msg::FileError;
 use super::teach::speed_name;
 use crate::autonomy::pilot::PilotEvent;
 use crate::autonomy::teach::{PathSample, Replay, ReplaySpeed};
@@ -42,7 +43,7 @@ pub struct ReplayEndView {
 }
 
 /// A replay under way or the last one.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct ReplayView {
     /// The path's name.
     pub name: String,
@@ -67,7 +68,7 @@ pub struct ReplayView {
     /// How it ended, once it has.
     pub end: Option<ReplayEndView>,
     /// Where the CSV went, or why it did not.
-    pub csv: Option<Result<PathBuf, String>>,
+    pub csv: Option<Result<PathBuf, FileError>>,
 }
 
 impl ReplayView {
@@ -274,7 +275,7 @@ impl App {
     }
 
     /// The replay's CSV was written.
-    pub(super) fn replay_csv_saved(&mut self, file: PathBuf, result: Result<usize, String>) {
+    pub(super) fn replay_csv_saved(&mut self, file: PathBuf, result: Result<usize, FileError>) {
         let Some(v) = self.teach.replay.as_mut() else {
             return;
         };

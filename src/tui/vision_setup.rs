@@ -3,11 +3,27 @@
 //! fails to load is kept as its error message, so the screens can say what is wrong while the
 //! rest of the console works.
 
+use super::msg::FileError;
 use crate::vision::calibration::CAMERA_FILE;
 use crate::vision::colors::COLORS_FILE;
 use crate::vision::{BoardRegion, CameraCalibration, ColorsConfig};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+
+/// Why the console has no camera calibration or no colour thresholds to use.
+#[derive(Debug, Clone, thiserror::Error)]
+#[non_exhaustive]
+pub enum SetupError {
+    /// No `camera.toml` was loaded (and none made with the wizard).
+    #[error("no camera calibration loaded")]
+    NoCalibration,
+    /// No `colors.toml` was loaded.
+    #[error("no colour thresholds loaded")]
+    NoThresholds,
+    /// The file is there but could not be used.
+    #[error(transparent)]
+    File(FileError),
+}
 
 /// Calibration and thresholds.
 #[derive(Debug, Clone)]
@@ -17,13 +33,13 @@ pub struct VisionSetup {
     /// The camera calibration in use.
     pub calib: Option<Arc<CameraCalibration>>,
     /// Why `camera.toml` could not be used.
-    pub calib_error: Option<String>,
+    pub calib_error: Option<SetupError>,
     /// The thresholds in use (as being tuned).
     pub colors: Option<Arc<ColorsConfig>>,
     /// The thresholds as last loaded or saved.
     pub saved_colors: Option<Arc<ColorsConfig>>,
     /// Why `colors.toml` could not be used.
-    pub colors_error: Option<String>,
+    pub colors_error: Option<SetupError>,
     /// Changes whenever the calibration or the thresholds in use change.
     pub revision: u64,
 }
@@ -34,10 +50,10 @@ impl VisionSetup {
         VisionSetup {
             dir,
             calib: None,
-            calib_error: Some("no camera calibration loaded".into()),
+            calib_error: Some(SetupError::NoCalibration),
             colors: None,
             saved_colors: None,
-            colors_error: Some("no colour thresholds loaded".into()),
+            colors_error: Some(SetupError::NoThresholds),
             revision: 0,
         }
     }
@@ -50,7 +66,7 @@ impl VisionSetup {
                 v.calib = Some(Arc::new(c));
                 v.calib_error = None;
             }
-            Err(e) => v.calib_error = Some(e.to_string()),
+            Err(e) => v.calib_error = Some(SetupError::File(Arc::new(e))),
         }
         match ColorsConfig::load_from_dir(dir) {
             Ok(c) => {
@@ -59,7 +75,7 @@ impl VisionSetup {
                 v.colors = Some(c);
                 v.colors_error = None;
             }
-            Err(e) => v.colors_error = Some(e.to_string()),
+            Err(e) => v.colors_error = Some(SetupError::File(Arc::new(e))),
         }
         v
     }

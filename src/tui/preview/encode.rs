@@ -11,6 +11,20 @@ use ratatui_image::protocol::iterm2::Iterm2;
 use ratatui_image::protocol::kitty::Kitty;
 use ratatui_image::protocol::sixel::Sixel;
 
+/// Why a picture could not be encoded for the terminal.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum EncodeError {
+    /// ratatui-image refused the picture.
+    #[error("cannot encode the picture as {mode}: {source}")]
+    Protocol {
+        /// The encoding asked for.
+        mode: &'static str,
+        /// What ratatui-image said.
+        source: ratatui_image::errors::Errors,
+    },
+}
+
 /// Darkest to brightest.
 pub const ASCII_RAMP: &[u8] = b" .:-=+*#%@";
 
@@ -71,7 +85,12 @@ pub fn ascii_lines(img: &RgbImage) -> Vec<String> {
 
 /// Encodes an image of [`pixel_size`] for `cells`. `kitty_id` names the picture in the
 /// terminal, so a pane's next picture replaces its last instead of piling up.
-pub fn encode(img: RgbImage, cells: Rect, g: &Graphics, kitty_id: u32) -> Result<Picture, String> {
+pub fn encode(
+    img: RgbImage,
+    cells: Rect,
+    g: &Graphics,
+    kitty_id: u32,
+) -> Result<Picture, EncodeError> {
     let size = Size::new(cells.width, cells.height);
     let dynamic = || DynamicImage::ImageRgb8(img.clone());
     let p = match g.mode {
@@ -83,7 +102,10 @@ pub fn encode(img: RgbImage, cells: Rect, g: &Graphics, kitty_id: u32) -> Result
         GraphicsMode::Iterm2 => Iterm2::new(dynamic(), size, g.in_tmux).map(Protocol::ITerm2),
     };
     p.map(Picture::Graphic)
-        .map_err(|e| format!("cannot encode the picture as {}: {e}", g.mode.name()))
+        .map_err(|source| EncodeError::Protocol {
+            mode: g.mode.name(),
+            source,
+        })
 }
 
 #[cfg(test)]

@@ -6,9 +6,9 @@ pub mod encode;
 pub mod spec;
 pub mod worker;
 
-pub use encode::Picture;
+pub use encode::{EncodeError, Picture};
 pub use spec::{
     DetectSpec, Detected, Mark, MaskSpec, MaskSummary, PaneId, PaneKind, PanePicture, PaneSpec,
-    PreviewSet, PreviewSpec, PreviewStyle,
+    PreviewError, PreviewSet, PreviewSpec, PreviewStyle,
 };
 pub use worker::{Job, PreviewWorker, Renderer, spawn_worker};

@@ -4,7 +4,7 @@
 
 use super::encode::Picture;
 use crate::vision::colors::DetectorParams;
-use crate::vision::{CameraCalibration, ColorsConfig, Detection, HsvRange};
+use crate::vision::{CameraCalibration, ColorsConfig, Detection, HsvRange, VisionError};
 use ratatui::layout::Rect;
 use std::sync::Arc;
 
@@ -122,6 +122,42 @@ pub struct PreviewSpec {
     pub style: PreviewStyle,
 }
 
+/// Why a frame gave no detections or no mask.
+#[derive(Debug, Clone, thiserror::Error)]
+#[non_exhaustive]
+pub enum PreviewError {
+    /// The frame's buffers do not match its size.
+    #[error(
+        "the camera sent a {width}x{height} frame with {rgb_bytes} colour bytes and {depth_values} depth values; nothing to show"
+    )]
+    BadFrame {
+        /// Frame width, pixels.
+        width: u32,
+        /// Frame height, pixels.
+        height: u32,
+        /// Colour bytes it carried (3 a pixel expected).
+        rgb_bytes: usize,
+        /// Depth values it carried (1 a pixel expected).
+        depth_values: usize,
+    },
+    /// The detector cannot work with this calibration on frames of this size.
+    #[error("cannot detect on {width}x{height} frames with this calibration: {source}")]
+    Detector {
+        /// Frame width, pixels.
+        width: u32,
+        /// Frame height, pixels.
+        height: u32,
+        /// What the detector said (shared, so a set can be cloned).
+        source: Arc<VisionError>,
+    },
+    /// Detection failed on this frame.
+    #[error("detection failed: {0}")]
+    Detection(Arc<VisionError>),
+    /// The colour's mask could not be made.
+    #[error("cannot mask the colour: {0}")]
+    Mask(Arc<VisionError>),
+}
+
 /// Detections on one frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Detected {
@@ -173,9 +209,9 @@ pub struct PreviewSet {
     /// The pictures.
     pub panes: Vec<PanePicture>,
     /// Detections, or why there are none.
-    pub detected: Option<Result<Detected, String>>,
+    pub detected: Option<Result<Detected, PreviewError>>,
     /// Mask numbers, or why there are none.
-    pub mask: Option<Result<MaskSummary, String>>,
+    pub mask: Option<Result<MaskSummary, PreviewError>>,
     /// Time to make the set, ms.
     pub work_ms: f64,
     /// Sets made per second lately.

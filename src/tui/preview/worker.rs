@@ -5,7 +5,9 @@
 
 use super::compose::compose;
 use super::encode::{encode, pixel_size};
-use super::spec::{Detected, MaskSummary, PaneId, PanePicture, PreviewSet, PreviewSpec};
+use super::spec::{
+    Detected, MaskSummary, PaneId, PanePicture, PreviewError, PreviewSet, PreviewSpec,
+};
 use crate::tui::graphics::Graphics;
 use crate::vision::tune::{ColorMask, color_mask};
 use crate::vision::{BoardRegion, Detector, Frame};
@@ -32,7 +34,7 @@ pub struct Job {
 #[derive(Debug)]
 pub struct Renderer {
     graphics: Graphics,
-    detector: Option<(u64, u32, u32, Result<Detector, String>)>,
+    detector: Option<(u64, u32, u32, Result<Detector, PreviewError>)>,
     made: VecDeque<Instant>,
     started: Option<Instant>,
     kitty_base: u32,
@@ -50,14 +52,19 @@ impl Renderer {
         }
     }
 
-    fn detector(&mut self, job: &Job) -> Option<&Result<Detector, String>> {
+    fn detector(&mut self, job: &Job) -> Option<&Result<Detector, PreviewError>> {
         let d = job.spec.detect.as_ref()?;
         let (w, h) = (job.frame.width, job.frame.height);
         let stale = !matches!(&self.detector, Some((rev, dw, dh, _)) if *rev == d.revision && *dw == w && *dh == h);
         if stale {
             let region = BoardRegion::from_params(&d.colors.board);
-            let det = Detector::new(&d.calib, &d.colors, &region, w, h)
-                .map_err(|e| format!("cannot detect on {w}x{h} frames with this calibration: {e}"));
+            let det = Detector::new(&d.calib, &d.colors, &region, w, h).map_err(|e| {
+                PreviewError::Detector {
+                    width: w,
+                    height: h,
+                    source: Arc::new(e),
+                }
+            });
             self.detector = Some((d.revision, w, h, det));
         }
         self.detector.as_ref().map(|(_, _, _, d)| d)
@@ -69,13 +76,12 @@ impl Renderer {
         let frame = &*job.frame;
         let n = frame.width as usize * frame.height as usize;
         if frame.rgb.len() != 3 * n || frame.depth_raw.len() != n {
-            let why = format!(
-                "the camera sent a {}x{} frame with {} colour bytes and {} depth values; nothing to show",
-                frame.width,
-                frame.height,
-                frame.rgb.len(),
-                frame.depth_raw.len()
-            );
+            let why = PreviewError::BadFrame {
+                width: frame.width,
+                height: frame.height,
+                rgb_bytes: frame.rgb.len(),
+                depth_values: frame.depth_raw.len(),
+            };
             return PreviewSet {
                 spec: job.spec.clone(),
                 frame_seq: job.frame_seq,
@@ -94,11 +100,11 @@ impl Renderer {
                     blocks,
                     ms: t.elapsed().as_secs_f64() * 1e3,
                 })
-                .map_err(|e| format!("detection failed: {e}"))
+                .map_err(|e| PreviewError::Detection(Arc::new(e)))
         });
-        let mask: Option<Result<ColorMask, String>> = job.spec.mask.as_ref().map(|m| {
+        let mask: Option<Result<ColorMask, PreviewError>> = job.spec.mask.as_ref().map(|m| {
             color_mask(frame, &m.ranges, &m.params, m.min_area_px)
-                .map_err(|e| format!("cannot mask the colour: {e}"))
+                .map_err(|e| PreviewError::Mask(Arc::new(e)))
         });
         let blocks = detected
             .as_ref()

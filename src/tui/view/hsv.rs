@@ -135,8 +135,8 @@ fn draw_panel(frame: &mut Frame<'_>, area: Rect, app: &App) {
                 " {}",
                 app.vision
                     .colors_error
-                    .clone()
-                    .unwrap_or_else(|| "no thresholds".into())
+                    .as_ref()
+                    .map_or_else(|| "no thresholds".into(), ToString::to_string)
             ),
             th.bad(),
         )),

@@ -4,7 +4,7 @@
 use super::{picture, status};
 use crate::tui::app::App;
 use crate::tui::layout;
-use crate::tui::preview::PaneId;
+use crate::tui::preview::{Detected, PaneId, PreviewError};
 use crate::vision::FoundBy;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Rect};
@@ -74,7 +74,7 @@ fn draw_table(
     frame: &mut Frame<'_>,
     area: Rect,
     app: &App,
-    detected: Option<&Result<crate::tui::preview::Detected, String>>,
+    detected: Option<&Result<Detected, PreviewError>>,
 ) {
     let th = &app.theme;
     let wide = area.width >= 60;
@@ -117,10 +117,10 @@ fn draw_table(
                 .collect::<Vec<_>>(),
             None,
         ),
-        Some(Err(e)) => (" Blocks ".to_string(), Vec::new(), Some(e.clone())),
+        Some(Err(e)) => (" Blocks ".to_string(), Vec::new(), Some(e.to_string())),
         None => {
             let why = match (&app.vision.calib_error, &app.vision.colors_error) {
-                (Some(e), _) | (None, Some(e)) => e.clone(),
+                (Some(e), _) | (None, Some(e)) => e.to_string(),
                 (None, None) => picture::no_picture_reason(app),
             };
             (" Blocks ".to_string(), Vec::new(), Some(why))
