@@ -95,7 +95,7 @@ fn camera_app(screen: Screen) -> App {
         KeyModifiers::NONE,
     )));
     if let Some(spec) = app.preview_spec() {
-        let set = Renderer::new(app.graphics.clone()).render(&Job {
+        let set = Renderer::new(app.feeds().graphics.clone()).render(&Job {
             frame,
             frame_seq: 1,
             spec: Arc::new(spec),
@@ -115,7 +115,7 @@ fn teach_app(replayed: bool) -> App {
     let mut app = busy_app();
     app.update(Msg::Resize(160, 48));
     key(&mut app, KeyCode::F(2));
-    let Some(t0) = app.telemetry.clone() else {
+    let Some(t0) = app.feeds().telemetry.clone() else {
         panic!("no telemetry")
     };
     for k in 0..3 {
@@ -133,7 +133,7 @@ fn teach_app(replayed: bool) -> App {
             loops: Some(1),
             pass_s: 20.0,
         }));
-        let kin = app.kinematics.clone();
+        let kin = app.feeds().kinematics.clone();
         for i in 0..2000 {
             let s = f64::from(i) / 2000.0;
             let mut q = t0.present_rad();

@@ -97,7 +97,7 @@ fn arrows_select_and_jog_joints_with_the_chosen_step() {
     a.update(key(KeyCode::Up));
     a.update(key(KeyCode::Up));
     a.update(key(KeyCode::Up));
-    assert_eq!(a.joint, Joint::Grip, "selection wraps around");
+    assert_eq!(a.dashboard().joint, Joint::Grip, "selection wraps around");
 }
 
 #[test]
@@ -130,9 +130,9 @@ fn estop_quit_grip_torque_speed_and_home_keys() {
         a.update(ch('+')),
         vec![Effect::Command(ArmCommand::SetSpeedScale(0.5))]
     );
-    assert!(!a.quitting);
+    assert!(!a.quitting());
     assert_eq!(a.update(ch('q')), vec![Effect::Quit]);
-    assert!(a.quitting);
+    assert!(a.quitting());
     let mut b = app();
     assert_eq!(
         b.update(Msg::Key(KeyEvent::new(
@@ -148,15 +148,15 @@ fn help_overlay_closes_on_any_key_but_space_still_stops() {
     let (t, _) = telemetry_after(vec![], 0.1);
     let mut a = app_with(t);
     a.update(ch('?'));
-    assert!(a.help);
+    assert!(a.help_shown());
     assert!(matches!(a.update(ch(' '))[..], [Effect::Estop(_)]));
-    assert!(a.help);
+    assert!(a.help_shown());
     assert_eq!(
         a.update(key(KeyCode::Right)),
         vec![],
         "closes help, does not jog"
     );
-    assert!(!a.help);
+    assert!(!a.help_shown());
 }
 
 #[test]
@@ -187,7 +187,7 @@ fn cartesian_jog_moves_the_tip_through_the_ik_and_refuses_the_unreachable() {
     );
     let mut a = app_with(t.clone());
     a.update(ch('m'));
-    assert_eq!(a.mode, JogMode::Cartesian);
+    assert_eq!(a.dashboard().mode, JogMode::Cartesian);
     let before = kin.forward(&t.goal_rad);
     match &a.update(key(KeyCode::Right))[..] {
         [Effect::Command(ArmCommand::MoveTo { target_rad })] => {
@@ -221,7 +221,7 @@ fn cartesian_jog_moves_the_tip_through_the_ik_and_refuses_the_unreachable() {
         }
     }
     assert!(refused, "a step past the reach is refused");
-    let (_, msg) = a.message.clone().unwrap();
+    let (_, msg) = a.message().cloned().unwrap();
     assert!(msg.contains("cannot jog x +20"), "{msg}");
     assert!(
         msg.contains("past the arm's reach") || msg.contains("outside the limits"),
@@ -301,9 +301,9 @@ fn snapshot_estop_banner_and_out_of_limit_value() {
             .unwrap()
     };
     let (x, y) = find("114.6");
-    assert_eq!(buf[(x, y)].style().fg, a.theme.bad().fg);
+    assert_eq!(buf[(x, y)].style().fg, a.theme().bad().fg);
     let (x, y) = find("overload");
-    assert_eq!(buf[(x, y)].style().bg, a.theme.alarm().bg);
+    assert_eq!(buf[(x, y)].style().bg, a.theme().alarm().bg);
 }
 
 #[test]
@@ -323,8 +323,8 @@ fn snapshot_help_overlay_lists_every_key() {
 fn the_theme_key_cycles_through_the_themes() {
     let mut a = app();
     a.update(ch('T'));
-    assert_eq!(a.theme.name, "light");
+    assert_eq!(a.theme().name, "light");
     a.update(ch('T'));
     a.update(ch('T'));
-    assert_eq!(a.theme.name, "dark");
+    assert_eq!(a.theme().name, "dark");
 }

@@ -80,7 +80,7 @@ fn app_on(screen: Screen, w: u16, h: u16, mode: GraphicsMode) -> App {
             a.update(key(KeyCode::F(s.function_key())));
         }
     }
-    assert_eq!(a.screen, screen);
+    assert_eq!(a.screen(), screen);
     a
 }
 
@@ -88,7 +88,7 @@ fn app_on(screen: Screen, w: u16, h: u16, mode: GraphicsMode) -> App {
 /// not change from run to run.
 fn with_pictures(a: &mut App) {
     let spec = a.preview_spec().expect("a camera screen wants pictures");
-    let mut set = Renderer::new(a.graphics.clone()).render(&Job {
+    let mut set = Renderer::new(a.feeds().graphics.clone()).render(&Job {
         frame: sim_frame(),
         frame_seq: 1,
         spec: Arc::new(spec),
@@ -127,15 +127,15 @@ fn tab_and_function_keys_switch_screens_and_each_shows_its_keys() {
         Screen::Log,
     ] {
         a.update(key(KeyCode::Tab));
-        assert_eq!(a.screen, s);
+        assert_eq!(a.screen(), s);
     }
     a.update(key(KeyCode::Tab));
-    assert_eq!(a.screen, Screen::Dashboard);
+    assert_eq!(a.screen(), Screen::Dashboard);
     a.update(Msg::Key(KeyEvent::new(
         KeyCode::BackTab,
         KeyModifiers::SHIFT,
     )));
-    assert_eq!(a.screen, Screen::Log);
+    assert_eq!(a.screen(), Screen::Log);
     // Each screen's status line shows its own keys and the shared ones.
     for (s, own) in [
         (Screen::Dashboard, "joint/Cartesian"),
@@ -174,18 +174,21 @@ fn tab_and_function_keys_switch_screens_and_each_shows_its_keys() {
 #[test]
 fn calibration_wizard_takes_points_solves_and_asks_to_save() {
     let mut a = app_on(Screen::Calibrate, 120, 40, GraphicsMode::Ascii);
-    let calib = a.vision.calib.clone().unwrap();
+    let calib = a.vision().calib.clone().unwrap();
     // The crosshair starts where the calibration in use sees the first board corner.
-    let first = calib.world_to_pixel(a.calib.world_mm[0]).unwrap();
-    assert_eq!(a.calib.crosshair, [first[0].round(), first[1].round()]);
+    let first = calib.world_to_pixel(a.calibrate().world_mm[0]).unwrap();
+    assert_eq!(
+        a.calibrate().crosshair,
+        [first[0].round(), first[1].round()]
+    );
     // Arrows move by the step (4 px), Shift by one pixel, and the step can change.
-    let start = a.calib.crosshair;
+    let start = a.calibrate().crosshair;
     a.update(key(KeyCode::Right));
     a.update(shift(KeyCode::Down));
-    assert_eq!(a.calib.crosshair, [start[0] + 4.0, start[1] + 1.0]);
+    assert_eq!(a.calibrate().crosshair, [start[0] + 4.0, start[1] + 1.0]);
     a.update(ch('.'));
     a.update(key(KeyCode::Left));
-    assert_eq!(a.calib.crosshair, [start[0] - 12.0, start[1] + 1.0]);
+    assert_eq!(a.calibrate().crosshair, [start[0] - 12.0, start[1] + 1.0]);
     a.update(ch(','));
     with_pictures(&mut a);
     let s = render(&a, 120, 40);
@@ -194,9 +197,9 @@ fn calibration_wizard_takes_points_solves_and_asks_to_save() {
 
     // A click on the picture puts the crosshair on the pixel under it.
     let l = layout::calibrate(
-        layout::chrome(a.area).body,
+        layout::chrome(a.feeds().area).body,
         (640, 480),
-        a.graphics.cell_px(),
+        a.feeds().graphics.cell_px(),
     );
     a.update(Msg::Mouse(MouseEvent {
         kind: MouseEventKind::Down(MouseButton::Left),
@@ -204,7 +207,7 @@ fn calibration_wizard_takes_points_solves_and_asks_to_save() {
         row: l.picture.y + l.picture.height / 2,
         modifiers: KeyModifiers::NONE,
     }));
-    let [u, v] = a.calib.crosshair;
+    let [u, v] = a.calibrate().crosshair;
     assert!(
         (u - 320.0).abs() <= 8.0 && (v - 240.0).abs() <= 16.0,
         "{u} {v}"
@@ -220,45 +223,48 @@ fn calibration_wizard_takes_points_solves_and_asks_to_save() {
         }));
         a.update(key(KeyCode::Enter));
     }
-    assert_eq!(a.calib.step, CalibStep::Depth);
-    assert_eq!(a.calib.rgb_px.len(), 4);
+    assert_eq!(a.calibrate().step, CalibStep::Depth);
+    assert_eq!(a.calibrate().rgb_px.len(), 4);
     a.update(key(KeyCode::Enter));
     a.update(key(KeyCode::Backspace));
-    assert!(a.calib.depth_px.is_empty());
+    assert!(a.calibrate().depth_px.is_empty());
     // The depth crosshair starts where the registration maps the RGB point.
-    let d = armlab::vision::pick::rgb_to_depth_px(&calib, a.calib.rgb_px[0]).unwrap();
-    assert_eq!(a.calib.crosshair, [d[0].round(), d[1].round()]);
+    let d = armlab::vision::pick::rgb_to_depth_px(&calib, a.calibrate().rgb_px[0]).unwrap();
+    assert_eq!(a.calibrate().crosshair, [d[0].round(), d[1].round()]);
     with_pictures(&mut a);
     insta::assert_snapshot!("calibrate_depth_120x40", render(&a, 120, 40));
     a.update(ch(']'));
-    assert_eq!(a.calib.gain(), 10.0);
+    assert_eq!(a.calibrate().gain(), 10.0);
     a.update(ch('['));
     for _ in 0..4 {
         a.update(key(KeyCode::Enter));
     }
-    assert_eq!(a.calib.step, CalibStep::World);
+    assert_eq!(a.calibrate().step, CalibStep::World);
     assert!(
-        matches!(a.calib.solution, Some(Ok(_))),
+        matches!(a.calibrate().solution, Some(Ok(_))),
         "{:?}",
-        a.calib.solution
+        a.calibrate().solution
     );
 
     // Edit a world coordinate: the solution follows.
-    let before = a.calib.solution.clone();
+    let before = a.calibrate().solution.clone();
     a.update(key(KeyCode::Enter));
     for c in "-290".chars() {
         a.update(ch(c));
     }
     a.update(key(KeyCode::Enter));
-    assert_eq!(a.calib.world_mm[0][0], -290.0);
-    assert_ne!(format!("{before:?}"), format!("{:?}", a.calib.solution));
+    assert_eq!(a.calibrate().world_mm[0][0], -290.0);
+    assert_ne!(
+        format!("{before:?}"),
+        format!("{:?}", a.calibrate().solution)
+    );
     // A bad number is refused with the reason, and the coordinate stays.
     a.update(key(KeyCode::Enter));
     a.update(ch('-'));
     a.update(ch('-'));
     a.update(key(KeyCode::Enter));
     assert!(
-        a.calib
+        a.calibrate()
             .note
             .as_ref()
             .unwrap()
@@ -266,7 +272,7 @@ fn calibration_wizard_takes_points_solves_and_asks_to_save() {
             .contains("\"--\" is not a number")
     );
     a.update(key(KeyCode::Esc));
-    assert_eq!(a.calib.world_mm[0][0], -290.0);
+    assert_eq!(a.calibrate().world_mm[0][0], -290.0);
     with_pictures(&mut a);
     let s = render(&a, 120, 40);
     assert!(
@@ -282,24 +288,27 @@ fn calibration_wizard_takes_points_solves_and_asks_to_save() {
     };
     assert_eq!(path, &calibration_dir().join("camera.toml"));
     assert_eq!(calib.extrinsics.points.len(), 4);
-    let rev = a.vision.revision;
+    let rev = a.vision().revision;
     a.update(Msg::Saved(Saved::Camera {
         path: path.clone(),
         result: Ok(calib.clone()),
     }));
-    assert_eq!(a.calib.step, CalibStep::Check);
+    assert_eq!(a.calibrate().step, CalibStep::Check);
     assert!(
-        a.vision.revision > rev,
+        a.vision().revision > rev,
         "the detector takes the new calibration"
     );
-    assert_eq!(a.vision.calib.as_deref(), Some(&**calib));
+    assert_eq!(a.vision().calib.as_deref(), Some(&**calib));
     with_pictures(&mut a);
     let s = render(&a, 120, 40);
     assert!(s.contains("world x") && s.contains("saved"), "{s}");
 
     // A failed save says why and keeps the wizard where it was.
     let mut b = app_on(Screen::Calibrate, 120, 40, GraphicsMode::Ascii);
-    b.calib.step = CalibStep::World;
+    for _ in 0..8 {
+        b.update(key(KeyCode::Enter));
+    }
+    assert_eq!(b.calibrate().step, CalibStep::World);
     b.update(Msg::Saved(Saved::Camera {
         path: "/read-only/camera.toml".into(),
         result: Err(Arc::new(ConfigError::Write {
@@ -307,9 +316,9 @@ fn calibration_wizard_takes_points_solves_and_asks_to_save() {
             source: std::io::Error::from(std::io::ErrorKind::PermissionDenied),
         })),
     }));
-    assert_eq!(b.calib.step, CalibStep::World);
+    assert_eq!(b.calibrate().step, CalibStep::World);
     assert!(
-        b.log
+        b.log_lines()
             .iter()
             .any(|l| l.level == LogLevel::Error && l.text.contains("not saved"))
     );
@@ -330,9 +339,9 @@ fn depth_points_need_a_depth_reading() {
     for _ in 0..5 {
         a.update(key(KeyCode::Enter));
     }
-    assert_eq!(a.calib.step, CalibStep::Depth);
-    assert!(a.calib.depth_px.is_empty());
-    let note = &a.calib.note.as_ref().unwrap().1;
+    assert_eq!(a.calibrate().step, CalibStep::Depth);
+    assert!(a.calibrate().depth_px.is_empty());
+    let note = &a.calibrate().note.as_ref().unwrap().1;
     assert!(note.contains("no depth reading around"), "{note}");
 }
 
@@ -346,7 +355,7 @@ fn vision_screen_outlines_and_lists_the_blocks() {
     assert!(s.contains(&format!("{n} blocks │ detection 1.0 ms")), "{s}");
     insta::assert_snapshot!("vision_120x40", s);
     a.update(key(KeyCode::Down));
-    assert_eq!(a.vision_view.selected, 1.min(n - 1));
+    assert_eq!(a.vision_screen().selected, 1.min(n - 1));
     a.update(ch('p'));
     assert!(a.preview_spec().is_none(), "paused: no new pictures");
     assert!(render(&a, 120, 40).contains("PAUSED"));
@@ -356,33 +365,41 @@ fn vision_screen_outlines_and_lists_the_blocks() {
 #[test]
 fn hsv_keys_move_bounds_and_save_asks_for_colors_toml() {
     let mut a = app_on(Screen::Hsv, 120, 40, GraphicsMode::Ascii);
-    assert_eq!(a.hsv.colour, BlockColour::Red);
+    assert_eq!(a.hsv().colour, BlockColour::Red);
     let red = *a.hsv_range().unwrap();
     a.update(key(KeyCode::Right));
     assert_eq!(a.hsv_range().unwrap().lo[0], (red.lo[0] + 1) % 180);
-    assert!(a.vision.colors_unsaved());
+    assert!(a.vision().colors_unsaved());
     a.update(ch('z'));
     assert_eq!(*a.hsv_range().unwrap(), red, "z puts the saved bounds back");
     // Blue: raise S lo by 20; the mask holds no more pixels than before.
     for _ in 0..4 {
         a.update(ch('c'));
     }
-    assert_eq!(a.hsv.colour, BlockColour::Blue);
+    assert_eq!(a.hsv().colour, BlockColour::Blue);
     with_pictures(&mut a);
-    let kept_before = match a.preview.as_ref().unwrap().mask.as_ref().unwrap() {
+    let kept_before = match a.feeds().preview.as_ref().unwrap().mask.as_ref().unwrap() {
         Ok(m) => m.kept_px,
         Err(e) => panic!("{e}"),
     };
-    let rev = a.vision.revision;
+    let rev = a.vision().revision;
     a.update(key(KeyCode::Down));
     a.update(key(KeyCode::Down));
     a.update(ch('.'));
     a.update(ch('.'));
     a.update(key(KeyCode::Right));
     assert_eq!(a.hsv_range().unwrap().lo[1], 100);
-    assert!(a.vision.revision > rev, "detection follows the tuning");
+    assert!(a.vision().revision > rev, "detection follows the tuning");
     with_pictures(&mut a);
-    let m = a.preview.as_ref().unwrap().mask.clone().unwrap().unwrap();
+    let m = a
+        .feeds()
+        .preview
+        .as_ref()
+        .unwrap()
+        .mask
+        .clone()
+        .unwrap()
+        .unwrap();
     assert!(m.kept_px <= kept_before && m.raw_px >= m.kept_px);
     let s = render(&a, 120, 40);
     assert!(
@@ -406,16 +423,16 @@ fn hsv_keys_move_bounds_and_save_asks_for_colors_toml() {
         path: path.clone(),
         result: Ok(colors.clone()),
     }));
-    assert!(!a.vision.colors_unsaved());
+    assert!(!a.vision().colors_unsaved());
 }
 
 #[test]
 fn the_mouse_moves_the_hsv_crosshair_and_p_takes_in_its_pixel() {
     let mut a = app_on(Screen::Hsv, 120, 40, GraphicsMode::Ascii);
     let l = layout::hsv(
-        layout::chrome(a.area).body,
+        layout::chrome(a.feeds().area).body,
         (640, 480),
-        a.graphics.cell_px(),
+        a.feeds().graphics.cell_px(),
     );
     // Over the mask, the same frame pixel as over the frame.
     a.update(Msg::Mouse(MouseEvent {
@@ -424,14 +441,14 @@ fn the_mouse_moves_the_hsv_crosshair_and_p_takes_in_its_pixel() {
         row: l.mask.y + 2,
         modifiers: KeyModifiers::NONE,
     }));
-    let on_mask = a.hsv.crosshair;
+    let on_mask = a.hsv().crosshair;
     a.update(Msg::Mouse(MouseEvent {
         kind: MouseEventKind::Moved,
         column: l.frame.x + 2,
         row: l.frame.y + 2,
         modifiers: KeyModifiers::NONE,
     }));
-    assert_eq!(a.hsv.crosshair, on_mask);
+    assert_eq!(a.hsv().crosshair, on_mask);
     // The floor's pixel is taken into red: the range now holds it.
     let hsv = a.hsv_under_crosshair().unwrap();
     a.update(ch('p'));
@@ -469,7 +486,7 @@ fn log_screen_scrolls_and_filters_levels() {
         row: 10,
         modifiers: KeyModifiers::NONE,
     }));
-    assert_eq!(a.log_view.back, 3);
+    assert_eq!(a.log_screen().back, 3);
     a.update(key(KeyCode::End));
     insta::assert_snapshot!("log_120x40", render(&a, 120, 40));
 }
@@ -490,7 +507,7 @@ fn camera_screens_say_why_there_is_no_picture() {
         "{s}"
     );
     assert!(
-        a.log.iter().any(|l| l.text.contains("/dev/video9")),
+        a.log_lines().iter().any(|l| l.text.contains("/dev/video9")),
         "logged once"
     );
     insta::assert_snapshot!("vision_no_camera", s);
@@ -502,11 +519,11 @@ fn halfblock_and_ascii_pictures_fill_exactly_their_cells() {
         let mut a = app_on(Screen::Calibrate, 80, 24, mode);
         with_pictures(&mut a);
         let l = layout::calibrate(
-            layout::chrome(a.area).body,
+            layout::chrome(a.feeds().area).body,
             (640, 480),
-            a.graphics.cell_px(),
+            a.feeds().graphics.cell_px(),
         );
-        let set = a.preview.clone().unwrap();
+        let set = a.feeds().preview.clone().unwrap();
         let main = set
             .pane(PaneId::Main, l.picture)
             .expect("the picture fits its cells");
@@ -538,5 +555,5 @@ fn help_on_a_camera_screen_lists_its_keys() {
     assert!(s.contains("Keys: HSV"), "{s}");
     insta::assert_snapshot!("help_hsv", s);
     a.update(ch('x'));
-    assert!(!a.help);
+    assert!(!a.help_shown());
 }

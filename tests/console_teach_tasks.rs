@@ -249,7 +249,7 @@ impl Desk {
 
     fn note_tasks(&self) -> String {
         self.app
-            .tasks
+            .tasks()
             .note
             .as_ref()
             .map(|n| n.1.clone())
@@ -258,7 +258,7 @@ impl Desk {
 
     fn note_teach(&self) -> String {
         self.app
-            .teach
+            .teach()
             .note
             .as_ref()
             .map(|n| n.1.clone())
@@ -271,7 +271,7 @@ fn start_task_1_follow_it_and_abort_it_within_one_tick() {
     let mut d = Desk::new(TaskId::PickPlace);
     d.ticks(2);
     d.key(KeyCode::F(6));
-    assert_eq!(d.app.screen, Screen::Tasks);
+    assert_eq!(d.app.screen(), Screen::Tasks);
     let idle = d.render(120, 40);
     assert!(idle.contains("no run yet: 1-5 starts a task"), "{idle}");
     insta::assert_snapshot!("tasks_idle_120x40", idle);
@@ -286,7 +286,7 @@ fn start_task_1_follow_it_and_abort_it_within_one_tick() {
         d.t.joints.iter().any(|j| j.speed_rad_s.abs() > 0.5)
     });
     d.ticks(30);
-    let run = d.app.tasks.run.clone().unwrap();
+    let run = d.app.tasks().run.clone().unwrap();
     assert!(run.started && run.running());
     assert!(run.transitions.len() >= 2, "{:?}", run.transitions);
     let status = run.status.clone().unwrap();
@@ -303,13 +303,13 @@ fn start_task_1_follow_it_and_abort_it_within_one_tick() {
     assert!(d.key(KeyCode::Right).is_empty(), "no jog while a task runs");
     assert!(
         d.app
-            .message
+            .message()
             .as_ref()
             .unwrap()
             .1
             .contains("Esc on the Tasks screen (F6)"),
         "{:?}",
-        d.app.message
+        d.app.message()
     );
     d.key(KeyCode::F(6));
     let running = d.render(120, 40);
@@ -343,7 +343,7 @@ fn start_task_1_follow_it_and_abort_it_within_one_tick() {
         "held where it is, this tick"
     );
     d.ticks(3);
-    let run = d.app.tasks.run.clone().unwrap();
+    let run = d.app.tasks().run.clone().unwrap();
     assert!(!run.running());
     let end = run.end.clone().unwrap();
     assert!(end.reason.as_ref().unwrap().contains("Esc"), "{end:?}");
@@ -358,12 +358,12 @@ fn start_task_1_follow_it_and_abort_it_within_one_tick() {
     insta::assert_snapshot!("tasks_aborted_80x24", d.render(80, 24));
 
     // The board was used: the next start lays out a fresh one first.
-    assert!(!d.app.tasks.board_fresh);
+    assert!(!d.app.sim_board().fresh);
     assert!(d.note_tasks().contains("ended after"), "{}", d.note_tasks());
 
     // The transitions scroll back and forth.
     d.key(KeyCode::Up);
-    assert_eq!(d.app.tasks.back, 1);
+    assert_eq!(d.app.tasks().back, 1);
     let back = d.render(120, 40);
     assert!(back.contains("│ 1 back "), "{back}");
     assert!(
@@ -371,11 +371,11 @@ fn start_task_1_follow_it_and_abort_it_within_one_tick() {
         "the newest line is out of view:\n{back}"
     );
     d.key(KeyCode::Down);
-    assert_eq!(d.app.tasks.back, 0);
+    assert_eq!(d.app.tasks().back, 0);
     // R puts the board back as laid out: the next start would use it as it is.
     let fx = d.ch('R');
     assert_eq!(fx, vec![Effect::Sim(SimRequest::Reset)]);
-    assert!(d.app.tasks.board_fresh);
+    assert!(d.app.sim_board().fresh);
 }
 
 #[test]
@@ -400,12 +400,14 @@ fn a_task_does_not_start_without_torque_or_under_an_estop() {
         "{}",
         d.note_tasks()
     );
-    assert!(d.app.tasks.run.is_none());
+    assert!(d.app.tasks().run.is_none());
 }
 
 /// Jogs joint `down` times ↓ from the base, then `steps` ← or → steps, and lets it arrive.
 fn jog(d: &mut Desk, down: usize, steps: i32) {
-    d.app.joint = Joint::Base;
+    while d.app.dashboard().joint != Joint::Base {
+        d.key(KeyCode::Up);
+    }
     for _ in 0..down {
         d.key(KeyCode::Down);
     }
@@ -426,7 +428,7 @@ fn record_three_waypoints_edit_save_load_and_replay() {
     let mut d = Desk::new(TaskId::Teach);
     d.ticks(2);
     d.key(KeyCode::F(2));
-    assert_eq!(d.app.screen, Screen::Teach);
+    assert_eq!(d.app.screen(), Screen::Teach);
     insta::assert_snapshot!("teach_empty_120x40", d.render(120, 40));
     // Nothing to save or replay yet, and the screen says what to do.
     assert!(d.ch('s').is_empty());
@@ -440,27 +442,28 @@ fn record_three_waypoints_edit_save_load_and_replay() {
     d.key(KeyCode::Enter);
     jog(&mut d, 1, -8);
     d.key(KeyCode::Enter);
-    let w = &d.app.teach.path.waypoints;
+    let w = &d.app.teach().path.waypoints;
     assert_eq!(w.len(), 3);
     assert!(w[0].joints_deg[0].abs() < 0.5, "{:?}", w[0]);
     assert!((w[1].joints_deg[0] - 20.0).abs() < 0.5, "{:?}", w[1]);
     assert!((w[2].joints_deg[1] + 16.0).abs() < 0.5, "{:?}", w[2]);
-    assert!(d.app.teach.dirty);
+    assert!(d.app.teach().dirty);
 
     // Edit: move the last one up and back, delete and re-record it.
-    let before = d.app.teach.path.waypoints.clone();
+    let before = d.app.teach().path.waypoints.clone();
     d.ch('K');
-    assert_eq!(d.app.teach.path.waypoints[1], before[2]);
-    assert_eq!(d.app.teach.selected, 1);
+    assert_eq!(d.app.teach().path.waypoints[1], before[2]);
+    assert_eq!(d.app.teach().selected, 1);
     d.ch('J');
-    assert_eq!(d.app.teach.path.waypoints, before);
+    assert_eq!(d.app.teach().path.waypoints, before);
     d.ch('x');
-    assert_eq!(d.app.teach.path.waypoints.len(), 2);
+    assert_eq!(d.app.teach().path.waypoints.len(), 2);
     d.key(KeyCode::Enter);
-    assert_eq!(d.app.teach.path.waypoints, before);
+    assert_eq!(d.app.teach().path.waypoints, before);
     d.ch('e');
     assert_eq!(
-        d.app.teach.path.waypoints, before,
+        d.app.teach().path.waypoints,
+        before,
         "re-recorded where it is"
     );
 
@@ -470,11 +473,11 @@ fn record_three_waypoints_edit_save_load_and_replay() {
     for c in "square".chars() {
         d.ch(c);
     }
-    assert_eq!(d.app.teach.prompt.as_ref().unwrap().text, "square");
+    assert_eq!(d.app.teach().prompt.as_ref().unwrap().text, "square");
     insta::assert_snapshot!("teach_save_prompt_120x40", d.render(120, 40));
     d.key(KeyCode::Enter);
-    assert!(d.app.teach.prompt.is_none());
-    assert!(!d.app.teach.dirty);
+    assert!(d.app.teach().prompt.is_none());
+    assert!(!d.app.teach().dirty);
     let file = d.files.path().join("paths/square.toml");
     let saved = TaughtPath::load(&file).unwrap();
     assert_eq!(saved.name, "square");
@@ -488,24 +491,24 @@ fn record_three_waypoints_edit_save_load_and_replay() {
         d.key(KeyCode::Backspace);
     }
     d.key(KeyCode::Enter);
-    assert!(d.app.teach.prompt.is_some());
+    assert!(d.app.teach().prompt.is_some());
     assert!(d.note_teach().contains("type a name"), "{}", d.note_teach());
     d.key(KeyCode::Esc);
-    assert!(d.app.teach.prompt.is_none());
+    assert!(d.app.teach().prompt.is_none());
 
     // New, then load it back by picking its name.
     d.ch('n');
-    assert!(d.app.teach.path.waypoints.is_empty());
+    assert!(d.app.teach().path.waypoints.is_empty());
     d.ch('l');
     assert_eq!(
-        d.app.teach.prompt.as_ref().unwrap().names,
+        d.app.teach().prompt.as_ref().unwrap().names,
         vec!["square".to_string()]
     );
     d.key(KeyCode::Down);
-    assert_eq!(d.app.teach.prompt.as_ref().unwrap().text, "square");
+    assert_eq!(d.app.teach().prompt.as_ref().unwrap().text, "square");
     d.key(KeyCode::Enter);
-    assert_eq!(d.app.teach.path.waypoints, before);
-    assert_eq!(d.app.teach.path.name, "square");
+    assert_eq!(d.app.teach().path.waypoints, before);
+    assert_eq!(d.app.teach().path.name, "square");
 
     // Replay slowly, once: the executed path follows the taught one and goes to CSV.
     let fx = d.ch('p');
@@ -518,13 +521,13 @@ fn record_three_waypoints_edit_save_load_and_replay() {
     assert!(mid.contains("replaying square (slow) pass 1 of 1"), "{mid}");
     // Jogging would fight the replay.
     assert!(d.key(KeyCode::Right).is_empty());
-    let said = d.app.message.clone().unwrap().1;
+    let said = d.app.message().cloned().unwrap().1;
     assert!(said.contains("Esc on the Teach screen"), "{said}");
     d.until(3000, "the replay to finish", |d| {
-        d.app.teach.replay.as_ref().is_some_and(|r| !r.running())
+        d.app.teach().replay.as_ref().is_some_and(|r| !r.running())
     });
     d.ticks(2);
-    let r = d.app.teach.replay.clone().unwrap();
+    let r = d.app.teach().replay.clone().unwrap();
     let end = r.end.clone().unwrap();
     assert_eq!(end.reason, None, "{end:?}");
     assert_eq!(end.passes, 1);
@@ -587,14 +590,14 @@ fn a_looped_replay_goes_on_until_esc_and_torque_off_refuses_a_replay() {
         "{fx:?}"
     );
     d.until(3000, "a second pass", |d| {
-        d.app.teach.replay.as_ref().is_some_and(|r| r.pass >= 2)
+        d.app.teach().replay.as_ref().is_some_and(|r| r.pass >= 2)
     });
-    assert!(d.app.teach.replay.as_ref().unwrap().running());
+    assert!(d.app.teach().replay.as_ref().unwrap().running());
     d.key(KeyCode::Esc);
     d.tick();
     assert!(d.last_pilot_cmds.contains(&ArmCommand::Stop));
     d.ticks(2);
-    let r = d.app.teach.replay.clone().unwrap();
+    let r = d.app.teach().replay.clone().unwrap();
     let why = r.end.unwrap().reason.unwrap();
     assert!(why.contains("Esc"), "{why}");
     assert!(

@@ -50,7 +50,7 @@ fn render(a: &App, w: u16, h: u16) -> String {
 fn task_keys_load_layouts_with_new_seeds_and_r_resets() {
     let mut world = world_with(TaskId::PickPlace, 1);
     let mut a = sim_app(&world);
-    a.next_seed = 7;
+    a.set_next_seed(7);
     let fx = a.update(ch('3'));
     let [Effect::Sim(SimRequest::Load(layout))] = fx.as_slice() else {
         panic!("{fx:?}")
@@ -70,7 +70,7 @@ fn task_keys_load_layouts_with_new_seeds_and_r_resets() {
     assert_eq!(holes.holes.len(), 5);
     assert_eq!(a.update(ch('R')), vec![Effect::Sim(SimRequest::Reset)]);
     assert!(
-        a.log.iter().any(|l| l.text.contains("seed 7")),
+        a.log_lines().iter().any(|l| l.text.contains("seed 7")),
         "the seed is logged"
     );
 
@@ -83,7 +83,7 @@ fn task_keys_load_layouts_with_new_seeds_and_r_resets() {
     );
     assert!(real.update(ch('2')).is_empty());
     assert!(
-        real.message
+        real.message()
             .as_ref()
             .unwrap()
             .1

@@ -1,246 +1,160 @@
-//! The console's state and its update logic. `App::update(msg)` is synchronous and returns
+//! The console's state and its dispatch. `App::update(msg)` is synchronous and returns
 //! effects for the runtime to carry out; drawing only reads `&App`. So the whole UI is
 //! testable without a terminal, a runtime or an arm.
 //!
-//! Each screen keeps its state in its own file (`calib.rs`, `hsv_tune.rs`, `log_view.rs`,
-//! `vision_screen.rs`, `teach.rs` and `teach_replay.rs`, `tasks.rs`) with an `impl App`
-//! block for its actions; the arm's actions (the dashboard) are in `arm_actions.rs`.
+//! Each screen is a type that owns its state and its update, in its own file: the dashboard
+//! (`dashboard.rs`), teach (`teach.rs`, `teach_prompt.rs`, `teach_replay.rs`), calibrate
+//! (`calib.rs`, `calib_update.rs`), vision (`vision_screen.rs`), HSV (`hsv_tune.rs`), tasks
+//! (`tasks.rs`) and the log (`log_screen.rs`). A screen's update takes a key's action and a
+//! read-only [`Ctx`] (the feeds, and who drives the arm), and hands back an [`Outcome`]:
+//! effects, and lines for the log. The app keeps what every screen reads (the [`Feeds`], the
+//! perception settings, the log, the one-line message, the simulated board's layouts) and
+//! hands each screen only what it may change. No screen imports this file.
 
-use super::calib::CalibWizard;
+mod access;
+
+use super::calib::CalibrateScreen;
 use super::camera::CameraFeed;
-use super::graphics::{Graphics, GraphicsMode};
-use super::hsv_tune::HsvTuner;
+use super::ctx::Driving;
+use super::dashboard::DashboardScreen;
+use super::event_log::EventLog;
+use super::feeds::Feeds;
+use super::graphics::Graphics;
+use super::hsv_tune::HsvScreen;
+use super::jog::cycle;
 use super::keymap;
 use super::keys::{Action, Binding, lookup};
-use super::log_view::LogView;
-use super::preview::PreviewSet;
+use super::log_screen::LogScreen;
+use super::outcome::Outcome;
+use super::preview::PreviewSpec;
+use super::preview_spec;
 use super::screen::Screen;
-use super::tasks::TaskBoard;
-use super::teach::Teacher;
+use super::sim_board::SimBoard;
+use super::tasks::TasksScreen;
+use super::teach::TeachScreen;
 use super::theme::Theme;
-use super::vision_screen::VisionView;
+use super::vision_screen::VisionScreen;
 use super::vision_setup::VisionSetup;
-use crate::arm::{ArmEvent, ArmTelemetry};
+use crate::arm::ArmEvent;
 use crate::autonomy::pilot::PilotEvent;
 use crate::config::ArmConfig;
-use crate::kinematics::{Joint, Kinematics};
-use crate::sim::SimSnapshot;
+use crate::vision::CameraCalibration;
 use crossterm::event::MouseEvent;
 use ratatui::layout::Rect;
-use std::collections::VecDeque;
 use std::path::PathBuf;
-use std::sync::Arc;
 
+pub use super::ctx::Ctx;
+pub use super::event_log::LOG_CAPACITY;
+pub use super::jog::{CARTESIAN_STEPS_MM, CartAxis, JOINT_STEPS_DEG, JogMode, SPEED_SCALES};
 pub use super::msg::{Effect, LogLevel, LogLine, Msg, Saved, SimRequest};
-
-/// Joint jog steps offered, degrees.
-pub const JOINT_STEPS_DEG: [f64; 3] = [0.5, 2.0, 10.0];
-/// Cartesian jog steps offered, millimetres (pitch steps use the joint steps in degrees).
-pub const CARTESIAN_STEPS_MM: [f64; 3] = [1.0, 5.0, 20.0];
-/// Speed-scale steps offered by `-`/`+`, fraction of no-load speed.
-pub const SPEED_SCALES: [f64; 6] = [0.05, 0.1, 0.2, 0.3, 0.5, 1.0];
-/// Log lines kept.
-pub const LOG_CAPACITY: usize = 500;
-
-/// Joint-by-joint or Cartesian jogging.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum JogMode {
-    /// The arrow keys move the selected joint.
-    Joint,
-    /// The arrow keys move the tip along x, y, z or change the pitch, through the IK.
-    Cartesian,
-}
-
-/// Cartesian jog axes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CartAxis {
-    /// World x, mm.
-    X,
-    /// World y, mm.
-    Y,
-    /// World z, mm.
-    Z,
-    /// Tool pitch, degrees.
-    Pitch,
-}
-
-impl CartAxis {
-    /// All axes in display order.
-    pub const ALL: [CartAxis; 4] = [CartAxis::X, CartAxis::Y, CartAxis::Z, CartAxis::Pitch];
-
-    /// Label.
-    pub fn name(self) -> &'static str {
-        match self {
-            CartAxis::X => "x",
-            CartAxis::Y => "y",
-            CartAxis::Z => "z",
-            CartAxis::Pitch => "pitch",
-        }
-    }
-}
 
 /// The console's state.
 #[derive(Debug, Clone)]
 pub struct App {
-    /// Styles.
-    pub theme: Theme,
+    theme: Theme,
     /// Theme names the theme key cycles through.
-    pub theme_names: Vec<String>,
-    /// Kinematics for the Cartesian jog and the pose display.
-    pub kinematics: Kinematics,
-    /// Latest telemetry, once the control loop has reported.
-    pub telemetry: Option<ArmTelemetry>,
-    /// The fastest arm joint between the last two telemetry readings, rad/s (the servos'
-    /// own speed registers read zero between the small steps of a streamed path).
-    pub motion_rad_s: f64,
-    /// Jog mode.
-    pub mode: JogMode,
-    /// Selected joint (joint mode).
-    pub joint: Joint,
-    /// Selected axis (Cartesian mode).
-    pub axis: CartAxis,
-    /// Index into the step tables.
-    pub step_index: usize,
-    /// The help overlay is shown.
-    pub help: bool,
-    /// Event log, oldest first.
-    pub log: VecDeque<LogLine>,
-    /// One-line message under the jog panel (the last refusal or hint).
-    pub message: Option<(LogLevel, String)>,
-    /// The operator asked to quit.
-    pub quitting: bool,
+    theme_names: Vec<String>,
     /// Where the arm is driven from ("simulator", a port).
-    pub source: String,
-    /// Servo model of each joint, for the joint table.
-    pub servo_names: Vec<String>,
-    /// The simulated world as last seen (simulator mode only; drives the board map).
-    pub sim: Option<SimSnapshot>,
-    /// Seed of the next task layout loaded from the keyboard.
-    pub next_seed: u64,
-    /// The screen shown.
-    pub screen: Screen,
-    /// The terminal's area (for mouse clicks and picture sizes).
-    pub area: Rect,
-    /// How pictures are drawn.
-    pub graphics: Graphics,
-    /// The camera's latest frame and state.
-    pub camera: Option<CameraFeed>,
-    /// The latest pictures from the preview worker.
-    pub preview: Option<Arc<PreviewSet>>,
-    /// Calibration, thresholds, where they are saved.
-    pub vision: VisionSetup,
-    /// The calibration wizard.
-    pub calib: CalibWizard,
-    /// The HSV screen.
-    pub hsv: HsvTuner,
-    /// The vision screen.
-    pub vision_view: VisionView,
-    /// The log screen.
-    pub log_view: LogView,
-    /// The teach screen.
-    pub teach: Teacher,
-    /// The tasks screen.
-    pub tasks: TaskBoard,
+    source: String,
+    feeds: Feeds,
+    /// Calibration, thresholds, where they are saved (the calibration and HSV screens change
+    /// them; the vision screen, the previews and the pilot use them).
+    vision: VisionSetup,
+    log: EventLog,
+    /// One line under the jog panel: the last refusal or hint about the arm.
+    message: Option<(LogLevel, String)>,
+    help: bool,
+    quitting: bool,
+    screen: Screen,
+    board: SimBoard,
+    dashboard: DashboardScreen,
+    teach: TeachScreen,
+    calib: CalibrateScreen,
+    vision_screen: VisionScreen,
+    hsv: HsvScreen,
+    tasks: TasksScreen,
+    log_screen: LogScreen,
 }
 
 impl App {
     /// A new console state on the dashboard, with no calibration loaded and half-block
     /// pictures (the runtime sets the real ones).
     pub fn new(theme: Theme, theme_names: Vec<String>, arm: &ArmConfig, source: String) -> Self {
+        let vision = VisionSetup::empty(PathBuf::from("calibration"));
         App {
             theme,
             theme_names,
-            kinematics: arm.kinematics(),
-            servo_names: arm.joints.iter().map(|j| j.servo.to_string()).collect(),
-            telemetry: None,
-            motion_rad_s: 0.0,
-            mode: JogMode::Joint,
-            joint: Joint::Base,
-            axis: CartAxis::X,
-            step_index: 1,
-            help: false,
-            log: VecDeque::new(),
-            message: None,
-            quitting: false,
             source,
-            sim: None,
-            next_seed: 1,
+            feeds: Feeds::new(arm.kinematics()),
+            teach: TeachScreen::new(arm, vision.dir.join("paths")),
+            vision,
+            log: EventLog::default(),
+            message: None,
+            help: false,
+            quitting: false,
             screen: Screen::Dashboard,
-            area: Rect::new(0, 0, 80, 24),
-            graphics: Graphics::fixed(GraphicsMode::Halfblocks),
-            camera: None,
-            preview: None,
-            vision: VisionSetup::empty(PathBuf::from("calibration")),
-            calib: CalibWizard::default(),
-            hsv: HsvTuner::default(),
-            vision_view: VisionView::default(),
-            log_view: LogView::default(),
-            teach: Teacher::new(arm),
-            tasks: TaskBoard::default(),
+            board: SimBoard::default(),
+            dashboard: DashboardScreen::new(arm),
+            calib: CalibrateScreen::default(),
+            vision_screen: VisionScreen::default(),
+            hsv: HsvScreen::default(),
+            tasks: TasksScreen::default(),
+            log_screen: LogScreen::default(),
         }
     }
 
-    /// Uses this calibration and these thresholds (and saves them where they came from).
+    /// Uses this calibration and these thresholds (and saves them, and the taught paths,
+    /// where they came from).
     pub fn with_vision(mut self, vision: VisionSetup) -> Self {
         self.vision = vision;
-        self.calib.restart(&self.vision, self.frame_size());
+        self.teach.set_paths_dir(self.vision.dir.join("paths"));
+        self.calib.restart(&self.vision, self.feeds.frame_size());
         self
     }
 
     /// Draws pictures this way.
     pub fn with_graphics(mut self, graphics: Graphics) -> Self {
-        self.graphics = graphics;
+        self.feeds.graphics = graphics;
         self
     }
 
-    /// Current joint step, degrees.
-    pub fn joint_step_deg(&self) -> f64 {
-        JOINT_STEPS_DEG[self.step_index]
+    /// Takes a calibration into use without saving it (the simulated camera's known pose).
+    pub fn use_calibration(&mut self, c: CameraCalibration) {
+        self.vision.set_calibration(c);
     }
 
-    /// Current Cartesian step, mm.
-    pub fn cartesian_step_mm(&self) -> f64 {
-        CARTESIAN_STEPS_MM[self.step_index]
+    /// The seed the next task layout from the keyboard gets.
+    pub fn set_next_seed(&mut self, seed: u64) {
+        self.board.next_seed = seed;
     }
 
-    pub(super) fn now_s(&self) -> f64 {
-        self.telemetry.as_ref().map_or(0.0, |t| t.time_s)
-    }
-
-    /// The camera frame's size (640 x 480 until a frame arrives).
-    pub fn frame_size(&self) -> (u32, u32) {
-        self.camera
-            .as_ref()
-            .and_then(|c| c.frame.as_ref())
-            .map_or((640, 480), |f| (f.width, f.height))
-    }
-
-    /// The most picture pixels a frame is shown with: the frame's own size, three quarters of
-    /// it for sixel (the slowest encoding: this keeps its previews above 10 a second).
-    pub fn picture_px(&self) -> (u32, u32) {
-        let (w, h) = self.frame_size();
-        match self.graphics.mode {
-            GraphicsMode::Sixel => (w * 3 / 4, h * 3 / 4),
-            _ => (w, h),
-        }
-    }
-
-    /// Appends a log line.
+    /// Appends a log line, stamped with the control loop's clock.
     pub fn log(&mut self, level: LogLevel, text: impl Into<String>) {
-        if self.log.len() >= LOG_CAPACITY {
-            self.log.pop_front();
-        }
-        self.log.push_back(LogLine {
-            time_s: self.now_s(),
-            level,
-            text: text.into(),
-        });
+        self.log.push(self.feeds.now_s(), level, text.into());
     }
 
-    pub(super) fn say(&mut self, level: LogLevel, text: impl Into<String>) {
-        let text = text.into();
-        self.log(level, text.clone());
-        self.message = Some((level, text));
+    /// Who drives the arm now: a task, a replay, or the keys.
+    fn driving(&self) -> Driving {
+        match self.tasks.running() {
+            Some(task) => Driving::Task(task),
+            None if self.teach.replaying() => Driving::Replay,
+            None => Driving::Keys,
+        }
+    }
+
+    /// Takes what a screen handed back: its lines into the log (and the message), its
+    /// effects out to the runtime.
+    fn apply(&mut self, out: Outcome) -> Vec<Effect> {
+        if out.clear_message {
+            self.message = None;
+        }
+        for n in out.notices {
+            if n.message {
+                self.message = Some((n.level, n.text.clone()));
+            }
+            self.log(n.level, n.text);
+        }
+        out.effects
     }
 
     /// The key tables in force: the shared keys first (no screen can take them over), then
@@ -255,7 +169,7 @@ impl App {
         t.extend(self.screen_tables());
         // On a real arm the simulator's keys are not shown, but pressing one says why it
         // does nothing.
-        if self.screen == Screen::Dashboard && self.sim.is_none() {
+        if self.screen == Screen::Dashboard && self.feeds.sim.is_none() {
             t.push(keymap::DASHBOARD_SIM);
         }
         t
@@ -263,100 +177,79 @@ impl App {
 
     /// The screen's own key tables, in status-line order.
     pub fn screen_tables(&self) -> Vec<&'static [Binding]> {
+        let on_sim = self.feeds.sim.is_some();
         match self.screen {
-            Screen::Dashboard => {
-                let mut t = vec![keymap::DASHBOARD];
-                if self.sim.is_some() {
-                    t.push(keymap::DASHBOARD_SIM);
-                }
-                t
-            }
+            Screen::Dashboard => DashboardScreen::key_tables(on_sim),
             Screen::Calibrate => self.calib.key_tables(),
             Screen::Vision => vec![keymap::VISION],
             Screen::Hsv => vec![keymap::HSV],
             Screen::Log => vec![keymap::LOG],
-            Screen::Teach => {
-                if self.teach.prompt.is_some() {
-                    vec![keymap::TEACH_PROMPT]
-                } else {
-                    vec![keymap::TEACH]
-                }
-            }
-            Screen::Tasks => {
-                let mut t = vec![keymap::TASKS];
-                if self.sim.is_some() {
-                    t.push(keymap::TASKS_SIM);
-                }
-                t
-            }
+            Screen::Teach => self.teach.key_tables(),
+            Screen::Tasks => TasksScreen::key_tables(on_sim),
         }
     }
 
     /// Whether the camera should deliver frames: a screen shows them, or a task looks.
     pub fn wants_camera(&self) -> bool {
-        self.screen.uses_camera() || self.task_running()
+        self.screen.uses_camera() || self.tasks.running().is_some()
+    }
+
+    /// What the screen shown wants from the camera; `None` when it shows no picture (or is
+    /// paused).
+    pub fn preview_spec(&self) -> Option<PreviewSpec> {
+        let style = preview_spec::style(&self.theme);
+        let (feeds, vision) = (&self.feeds, &self.vision);
+        match self.screen {
+            Screen::Calibrate => Some(preview_spec::calibrate(&self.calib, feeds, style)),
+            Screen::Vision => preview_spec::vision(&self.vision_screen, feeds, vision, style),
+            Screen::Hsv => Some(preview_spec::hsv(&self.hsv, feeds, vision, style)),
+            Screen::Dashboard | Screen::Log | Screen::Teach | Screen::Tasks => None,
+        }
     }
 
     /// Applies one message; returns what the runtime must do.
     pub fn update(&mut self, msg: Msg) -> Vec<Effect> {
         match msg {
-            Msg::Telemetry(t) => {
-                if let Some(prev) = &self.telemetry {
-                    let dt = t.time_s - prev.time_s;
-                    if dt > 0.0 {
-                        let (a, b) = (prev.present_rad(), t.present_rad());
-                        self.motion_rad_s = Joint::ARM
-                            .iter()
-                            .chain(std::iter::once(&Joint::Roll))
-                            .map(|j| (b[j.index()] - a[j.index()]).abs() / dt)
-                            .fold(0.0, f64::max);
-                    }
-                }
-                self.telemetry = Some(*t);
-                Vec::new()
-            }
-            Msg::Arm(e) => {
-                self.on_arm_event(e);
-                Vec::new()
-            }
-            Msg::Interrupt => self.quit(),
-            Msg::Sim(s) => {
-                self.sim = Some(*s);
-                Vec::new()
-            }
-            Msg::Resize(w, h) => {
-                self.area = Rect::new(0, 0, w, h);
-                Vec::new()
-            }
-            Msg::Camera(feed) => {
-                self.on_camera(*feed);
-                Vec::new()
-            }
-            Msg::Preview(set) => {
-                self.preview = Some(set);
-                Vec::new()
-            }
+            Msg::Telemetry(t) => self.feeds.on_telemetry(*t),
+            Msg::Arm(e) => return self.apply(arm_event(e)),
+            Msg::Interrupt => return self.quit(),
+            Msg::Sim(s) => self.feeds.sim = Some(*s),
+            Msg::Resize(w, h) => self.feeds.area = Rect::new(0, 0, w, h),
+            Msg::Camera(feed) => self.on_camera(*feed),
+            Msg::Preview(set) => self.feeds.preview = Some(set),
             Msg::Saved(s) => {
-                self.on_saved(s);
-                Vec::new()
+                let out = match s {
+                    Saved::Camera { path, result } => {
+                        self.calib.on_saved(path, result, &mut self.vision)
+                    }
+                    Saved::Colors { path, result } => {
+                        self.hsv.on_saved(path, result, &mut self.vision)
+                    }
+                    Saved::Path { file, result } => self.teach.on_path_saved(file, result),
+                    Saved::ReplayCsv { file, result } => {
+                        self.teach.on_replay_csv_saved(file, result)
+                    }
+                };
+                return self.apply(out);
             }
-            Msg::Pilot(e) => match e {
-                PilotEvent::ReplayPass { .. }
-                | PilotEvent::ReplaySample(_)
-                | PilotEvent::ReplayFinished { .. } => self.on_replay_event(e),
-                e => self.on_task_event(e),
-            },
+            Msg::Pilot(e) => {
+                let ctx = self.feeds.ctx(self.driving());
+                let out = match e {
+                    PilotEvent::ReplayPass { .. }
+                    | PilotEvent::ReplaySample(_)
+                    | PilotEvent::ReplayFinished { .. } => self.teach.on_replay_event(e, &ctx),
+                    e => self.tasks.on_pilot(e, &ctx),
+                };
+                return self.apply(out);
+            }
             Msg::Report(r) => {
-                self.on_report(*r);
-                Vec::new()
+                let out = self.tasks.on_report(*r);
+                return self.apply(out);
             }
-            Msg::PathNames(r) => {
-                self.path_names(r);
-                Vec::new()
-            }
+            Msg::PathNames(r) => self.teach.on_path_names(r),
             Msg::PathLoaded { file, result } => {
-                self.path_loaded(file, result);
-                Vec::new()
+                let out = self.teach.on_path_loaded(file, result);
+                return self.apply(out);
             }
             Msg::Mouse(m) => self.on_mouse(m),
             Msg::Key(k) => {
@@ -369,12 +262,12 @@ impl App {
                         }
                     };
                 }
-                match lookup(&k, &self.key_tables()) {
-                    Some(a) => self.act(a),
-                    None => Vec::new(),
+                if let Some(a) = lookup(&k, &self.key_tables()) {
+                    return self.act(a);
                 }
             }
         }
+        Vec::new()
     }
 
     fn quit(&mut self) -> Vec<Effect> {
@@ -384,7 +277,7 @@ impl App {
     }
 
     fn on_camera(&mut self, feed: CameraFeed) {
-        let before = self.camera.as_ref().and_then(|c| c.error.clone());
+        let before = self.feeds.camera.as_ref().and_then(|c| c.error.clone());
         match (&before, &feed.error) {
             (None, Some(e)) => self.log(LogLevel::Warn, format!("camera: {e}")),
             (Some(a), Some(b)) if a != b => self.log(LogLevel::Warn, format!("camera: {b}")),
@@ -394,97 +287,105 @@ impl App {
             ),
             _ => {}
         }
-        let first = self.camera.as_ref().is_none_or(|c| c.frame.is_none()) && feed.frame.is_some();
-        self.camera = Some(feed);
+        let first = self.feeds.frame().is_none() && feed.frame.is_some();
+        self.feeds.camera = Some(feed);
         if first {
             // The crosshair starts where the calibration in use puts the first corner.
-            self.calib.place_crosshair(&self.vision, self.frame_size());
+            self.calib
+                .place_crosshair(&self.vision, self.feeds.frame_size());
         }
     }
 
-    fn on_saved(&mut self, s: Saved) {
-        match s {
-            Saved::Camera { path, result } => self.calib_saved(path, result),
-            Saved::Colors { path, result } => self.colors_saved(path, result),
-            Saved::Path { file, result } => self.path_saved(file, result),
-            Saved::ReplayCsv { file, result } => self.replay_csv_saved(file, result),
-        }
-    }
-
-    fn on_mouse(&mut self, m: MouseEvent) -> Vec<Effect> {
+    fn on_mouse(&mut self, m: MouseEvent) {
+        let ctx = self.feeds.ctx(self.driving());
         match self.screen {
-            Screen::Calibrate => self.calib_mouse(m),
-            Screen::Hsv => self.hsv_mouse(m),
-            Screen::Log => self.log_mouse(m),
+            Screen::Calibrate => self.calib.on_mouse(m, &ctx),
+            Screen::Hsv => self.hsv.on_mouse(m, &ctx),
+            Screen::Log => self.log_screen.on_mouse(m, &self.log),
             _ => {}
-        }
-        Vec::new()
-    }
-
-    fn on_arm_event(&mut self, e: ArmEvent) {
-        match e {
-            ArmEvent::Clamped(c) => self.say(LogLevel::Warn, c.to_string()),
-            ArmEvent::EstopEngaged { reason } => {
-                self.log(LogLevel::Error, format!("E-STOP: {reason}"))
-            }
-            ArmEvent::EstopCleared => {
-                self.say(LogLevel::Info, "E-stop cleared; the arm holds where it is")
-            }
-            ArmEvent::Refused { reason } => self.say(LogLevel::Warn, reason),
-            ArmEvent::LinkLost { error } => {
-                self.say(LogLevel::Error, format!("lost the arm: {error}"))
-            }
-            ArmEvent::LinkRestored => self.say(LogLevel::Info, "contact with the arm restored"),
-            ArmEvent::ServoAlarm { joint, alarms } => self.say(
-                LogLevel::Error,
-                format!("{joint} servo alarm: {}", alarms.join(", ")),
-            ),
-            ArmEvent::Info(s) => self.log(LogLevel::Info, s),
         }
     }
 
     fn act(&mut self, a: Action) -> Vec<Effect> {
-        match a {
-            Action::Quit => self.quit(),
+        let ctx = self.feeds.ctx(self.driving());
+        let out = match a {
+            Action::Quit => return self.quit(),
             Action::Estop => {
                 self.log(LogLevel::Error, "E-stop pressed");
-                vec![Effect::Estop(
+                return vec![Effect::Estop(
                     "E-stop pressed by the operator (space)".into(),
-                )]
+                )];
             }
             Action::ToggleHelp => {
                 self.help = !self.help;
-                Vec::new()
+                Outcome::none()
             }
             Action::CloseHelp => {
                 self.help = false;
-                Vec::new()
+                Outcome::none()
             }
             Action::Goto(s) => {
                 self.screen = s;
-                Vec::new()
+                Outcome::none()
             }
             Action::CycleScreen(d) => {
                 self.screen = self.screen.cycle(i32::from(d));
-                Vec::new()
+                Outcome::none()
             }
-            Action::CycleTheme => {
-                self.cycle_theme();
-                Vec::new()
-            }
-            Action::Calib(c) => self.act_calib(c),
-            Action::Hsv(h) => self.act_hsv(h),
+            Action::CycleTheme => self.cycle_theme(),
+            Action::Calib(c) => self.calib.update(c, &ctx, &self.vision),
+            Action::Hsv(h) => self.hsv.update(h, &ctx, &mut self.vision),
             Action::Vision(v) => {
-                self.act_vision(v);
-                Vec::new()
+                self.vision_screen.update(v, &ctx);
+                Outcome::none()
             }
             Action::Log(l) => {
-                self.act_log(l);
-                Vec::new()
+                self.log_screen.update(l, &self.log);
+                Outcome::none()
             }
-            Action::Teach(t) => self.act_teach(t),
-            Action::Tasks(t) => self.act_tasks(t),
-            arm => self.act_arm(arm),
-        }
+            Action::Teach(t) => self.teach.update(t, &ctx),
+            Action::Tasks(t) => self.tasks.update(t, &ctx, &mut self.board),
+            arm => self.dashboard.update(arm, &ctx, &mut self.board),
+        };
+        self.apply(out)
     }
+
+    fn cycle_theme(&mut self) -> Outcome {
+        let mut out = Outcome::none();
+        let i = self
+            .theme_names
+            .iter()
+            .position(|n| *n == self.theme.name)
+            .unwrap_or(0);
+        let next = self.theme_names[cycle(i, 1, self.theme_names.len().max(1))].clone();
+        match Theme::find(&next, super::user_theme_dir().as_deref()) {
+            Ok(t) => {
+                self.theme = t;
+                out.say(LogLevel::Info, format!("theme: {next}"));
+            }
+            Err(e) => out.say(LogLevel::Error, e.to_string()),
+        }
+        out
+    }
+}
+
+/// What the operator is told of an event from the control loop.
+fn arm_event(e: ArmEvent) -> Outcome {
+    let mut out = Outcome::none();
+    match e {
+        ArmEvent::Clamped(c) => out.say(LogLevel::Warn, c.to_string()),
+        ArmEvent::EstopEngaged { reason } => out.log(LogLevel::Error, format!("E-STOP: {reason}")),
+        ArmEvent::EstopCleared => {
+            out.say(LogLevel::Info, "E-stop cleared; the arm holds where it is")
+        }
+        ArmEvent::Refused { reason } => out.say(LogLevel::Warn, reason),
+        ArmEvent::LinkLost { error } => out.say(LogLevel::Error, format!("lost the arm: {error}")),
+        ArmEvent::LinkRestored => out.say(LogLevel::Info, "contact with the arm restored"),
+        ArmEvent::ServoAlarm { joint, alarms } => out.say(
+            LogLevel::Error,
+            format!("{joint} servo alarm: {}", alarms.join(", ")),
+        ),
+        ArmEvent::Info(s) => out.log(LogLevel::Info, s),
+    }
+    out
 }

@@ -60,9 +60,9 @@ impl Runtime {
                 queue.extend(app.update(msg));
             }
         }
-        if app.vision.revision != self.perception_rev {
-            self.perception_rev = app.vision.revision;
-            let _ = self.pilot.settings.send(Perception::of(&app.vision));
+        if app.vision().revision != self.perception_rev {
+            self.perception_rev = app.vision().revision;
+            let _ = self.pilot.settings.send(Perception::of(app.vision()));
         }
     }
 

@@ -3,10 +3,13 @@
 //! the console's own (so the vision screen's detections follow the tuning at once); saving
 //! writes them to `colors.toml`, keeping the file's comments.
 
-use super::app::{App, Effect, LogLevel};
+use super::ctx::Ctx;
+use super::feeds::Feeds;
 use super::keys::HsvAction;
 use super::layout;
-use super::msg::FileError;
+use super::msg::{Effect, FileError, LogLevel};
+use super::outcome::Outcome;
+use super::vision_setup::VisionSetup;
 use crate::vision::hsv::HsvRange;
 use crate::vision::tune::{hsv_at, range_contains};
 use crate::vision::{BlockColour, ColorsConfig};
@@ -22,8 +25,8 @@ pub const BOUND_NAMES: [&str; 6] = ["H lo", "H hi", "S lo", "S hi", "V lo", "V h
 pub const CROSSHAIR_STEP_PX: f64 = 8.0;
 
 /// The HSV screen's state.
-#[derive(Debug, Clone)]
-pub struct HsvTuner {
+#[derive(Debug, Clone, PartialEq)]
+pub struct HsvScreen {
     /// Colour being tuned.
     pub colour: BlockColour,
     /// Which of its ranges.
@@ -38,9 +41,9 @@ pub struct HsvTuner {
     pub note: Option<(LogLevel, String)>,
 }
 
-impl Default for HsvTuner {
+impl Default for HsvScreen {
     fn default() -> Self {
-        HsvTuner {
+        HsvScreen {
             colour: BlockColour::Red,
             range: 0,
             bound: 0,
@@ -100,64 +103,64 @@ pub fn take_in(r: &mut HsvRange, hsv: [u8; 3]) {
     }
 }
 
-impl App {
-    fn hsv_note(&mut self, level: LogLevel, text: impl Into<String>) {
+impl HsvScreen {
+    fn note(&mut self, out: &mut Outcome, level: LogLevel, text: impl Into<String>) {
         let text = text.into();
-        self.log(level, text.clone());
-        self.hsv.note = Some((level, text));
+        out.log(level, text.clone());
+        self.note = Some((level, text));
     }
 
     /// The range being tuned, in the thresholds in use.
-    pub fn hsv_range(&self) -> Option<&HsvRange> {
-        let c = self.vision.colors.as_ref()?;
-        c.ranges(self.hsv.colour).get(self.hsv.range)
+    pub fn range_in<'a>(&self, vision: &'a VisionSetup) -> Option<&'a HsvRange> {
+        let c = vision.colors.as_ref()?;
+        c.ranges(self.colour).get(self.range)
     }
 
     /// The HSV value under the crosshair in the latest frame.
-    pub fn hsv_under_crosshair(&self) -> Option<[u8; 3]> {
-        let f = self.camera.as_ref()?.frame.as_ref()?;
-        hsv_at(f, self.hsv.crosshair[0], self.hsv.crosshair[1])
+    pub fn under_crosshair(&self, feeds: &Feeds) -> Option<[u8; 3]> {
+        hsv_at(feeds.frame()?, self.crosshair[0], self.crosshair[1])
     }
 
-    fn edit_range(&mut self, edit: impl FnOnce(&mut HsvRange)) {
-        let (colour, range) = (self.hsv.colour, self.hsv.range);
-        let Some(colors) = self.vision.colors.as_mut() else {
+    /// Changes the range being tuned in the thresholds in use (so detection follows at once).
+    fn edit_range(&self, vision: &mut VisionSetup, edit: impl FnOnce(&mut HsvRange)) {
+        let Some(colors) = vision.colors.as_mut() else {
             return;
         };
         let c: &mut ColorsConfig = Arc::make_mut(colors);
         if let Some(r) = c
             .colors
-            .get_mut(&colour)
-            .and_then(|s| s.ranges.get_mut(range))
+            .get_mut(&self.colour)
+            .and_then(|s| s.ranges.get_mut(self.range))
         {
             edit(r);
-            self.vision.revision += 1;
+            vision.revision += 1;
         }
     }
 
-    /// Carries out an HSV key.
-    pub(super) fn act_hsv(&mut self, a: HsvAction) -> Vec<Effect> {
-        let size = self.frame_size();
-        let step = i32::from(BOUND_STEPS[self.hsv.step_index]);
-        let t = &mut self.hsv;
+    /// Carries out an HSV key; the thresholds tuned are the console's own.
+    pub fn update(&mut self, a: HsvAction, ctx: &Ctx<'_>, vision: &mut VisionSetup) -> Outcome {
+        let mut out = Outcome::none();
+        let size = ctx.feeds.frame_size();
+        let step = i32::from(BOUND_STEPS[self.step_index]);
         match a {
-            HsvAction::BoundPrev => t.bound = (t.bound + 5) % 6,
-            HsvAction::BoundNext => t.bound = (t.bound + 1) % 6,
-            HsvAction::StepSmaller => t.step_index = t.step_index.saturating_sub(1),
-            HsvAction::StepLarger => t.step_index = (t.step_index + 1).min(BOUND_STEPS.len() - 1),
+            HsvAction::BoundPrev => self.bound = (self.bound + 5) % 6,
+            HsvAction::BoundNext => self.bound = (self.bound + 1) % 6,
+            HsvAction::StepSmaller => self.step_index = self.step_index.saturating_sub(1),
+            HsvAction::StepLarger => {
+                self.step_index = (self.step_index + 1).min(BOUND_STEPS.len() - 1)
+            }
             HsvAction::ColourNext | HsvAction::ColourPrev => {
                 let n = BlockColour::ALL.len();
                 let d = if a == HsvAction::ColourNext { 1 } else { n - 1 };
-                t.colour = BlockColour::ALL[(t.colour.index() + d) % n];
-                t.range = 0;
+                self.colour = BlockColour::ALL[(self.colour.index() + d) % n];
+                self.range = 0;
             }
             HsvAction::RangeNext => {
-                let n = self
-                    .vision
+                let n = vision
                     .colors
                     .as_ref()
-                    .map_or(1, |c| c.ranges(self.hsv.colour).len().max(1));
-                self.hsv.range = (self.hsv.range + 1) % n;
+                    .map_or(1, |c| c.ranges(self.colour).len().max(1));
+                self.range = (self.range + 1) % n;
             }
             HsvAction::Move(dx, dy) | HsvAction::Nudge(dx, dy) => {
                 let s = if matches!(a, HsvAction::Move(..)) {
@@ -165,83 +168,87 @@ impl App {
                 } else {
                     1.0
                 };
-                t.crosshair = [
-                    (t.crosshair[0] + f64::from(dx) * s).clamp(0.0, f64::from(size.0) - 1.0),
-                    (t.crosshair[1] + f64::from(dy) * s).clamp(0.0, f64::from(size.1) - 1.0),
+                self.crosshair = [
+                    (self.crosshair[0] + f64::from(dx) * s).clamp(0.0, f64::from(size.0) - 1.0),
+                    (self.crosshair[1] + f64::from(dy) * s).clamp(0.0, f64::from(size.1) - 1.0),
                 ];
             }
             HsvAction::Lower | HsvAction::Raise => {
-                let b = t.bound;
+                let b = self.bound;
                 let d = if a == HsvAction::Raise { step } else { -step };
-                self.edit_range(|r| move_bound(r, b, d));
+                self.edit_range(vision, |r| move_bound(r, b, d));
             }
-            HsvAction::TakePixel => match self.hsv_under_crosshair() {
+            HsvAction::TakePixel => match self.under_crosshair(ctx.feeds) {
                 Some(hsv) => {
-                    self.edit_range(|r| take_in(r, hsv));
-                    let name = self.hsv.colour;
-                    self.hsv_note(
+                    self.edit_range(vision, |r| take_in(r, hsv));
+                    let name = self.colour;
+                    self.note(
+                        &mut out,
                         LogLevel::Info,
                         format!("{name} now takes in HSV {} {} {}", hsv[0], hsv[1], hsv[2]),
                     );
                 }
-                None => self.hsv_note(LogLevel::Warn, "no frame under the crosshair yet"),
+                None => self.note(&mut out, LogLevel::Warn, "no frame under the crosshair yet"),
             },
             HsvAction::Revert => {
-                let colour = self.hsv.colour;
-                let saved = self
-                    .vision
+                let colour = self.colour;
+                let saved = vision
                     .saved_colors
                     .as_ref()
                     .and_then(|s| s.colors.get(&colour).cloned());
-                if let (Some(spec), Some(colors)) = (saved, self.vision.colors.as_mut()) {
+                if let (Some(spec), Some(colors)) = (saved, vision.colors.as_mut()) {
                     Arc::make_mut(colors).colors.insert(colour, spec);
-                    self.vision.revision += 1;
-                    self.hsv.range = 0;
-                    self.hsv_note(
+                    vision.revision += 1;
+                    self.range = 0;
+                    self.note(
+                        &mut out,
                         LogLevel::Info,
                         format!("{colour}: back to the saved thresholds"),
                     );
                 }
             }
-            HsvAction::Save => {
-                return match &self.vision.colors {
-                    Some(c) => vec![Effect::SaveColors {
-                        path: self.vision.colors_path(),
-                        colors: c.clone(),
-                    }],
-                    None => {
-                        let why = self
-                            .vision
-                            .colors_error
-                            .as_ref()
-                            .map(ToString::to_string)
-                            .unwrap_or_default();
-                        self.hsv_note(LogLevel::Warn, format!("nothing to save: {why}"));
-                        Vec::new()
-                    }
-                };
-            }
+            HsvAction::Save => match &vision.colors {
+                Some(c) => out.push(Effect::SaveColors {
+                    path: vision.colors_path(),
+                    colors: c.clone(),
+                }),
+                None => {
+                    let why = vision
+                        .colors_error
+                        .as_ref()
+                        .map(ToString::to_string)
+                        .unwrap_or_default();
+                    self.note(&mut out, LogLevel::Warn, format!("nothing to save: {why}"));
+                }
+            },
         }
-        Vec::new()
+        out
     }
 
-    /// A save of `colors.toml` finished.
-    pub(super) fn colors_saved(
+    /// A save of `colors.toml` finished: what was written is the saved copy now.
+    pub fn on_saved(
         &mut self,
         path: PathBuf,
         result: Result<Arc<ColorsConfig>, FileError>,
-    ) {
+        vision: &mut VisionSetup,
+    ) -> Outcome {
+        let mut out = Outcome::none();
         match result {
             Ok(c) => {
-                self.vision.saved_colors = Some(c);
-                self.hsv_note(LogLevel::Info, format!("saved {}", path.display()));
+                vision.saved_colors = Some(c);
+                self.note(
+                    &mut out,
+                    LogLevel::Info,
+                    format!("saved {}", path.display()),
+                );
             }
-            Err(e) => self.hsv_note(LogLevel::Error, format!("not saved: {e}")),
+            Err(e) => self.note(&mut out, LogLevel::Error, format!("not saved: {e}")),
         }
+        out
     }
 
     /// The crosshair follows the mouse over either picture (paper Fig. 2).
-    pub(super) fn hsv_mouse(&mut self, m: MouseEvent) {
+    pub fn on_mouse(&mut self, m: MouseEvent, ctx: &Ctx<'_>) {
         if !matches!(
             m.kind,
             MouseEventKind::Moved
@@ -250,16 +257,17 @@ impl App {
         ) {
             return;
         }
-        let size = self.frame_size();
+        let f = ctx.feeds;
+        let size = f.frame_size();
         let l = layout::hsv(
-            layout::chrome(self.area).body,
-            self.picture_px(),
-            self.graphics.cell_px(),
+            layout::chrome(f.area).body,
+            f.picture_px(),
+            f.graphics.cell_px(),
         );
         let p = layout::cell_to_px(l.frame, m.column, m.row, size)
             .or_else(|| layout::cell_to_px(l.mask, m.column, m.row, size));
         if let Some(p) = p {
-            self.hsv.crosshair = p;
+            self.crosshair = p;
         }
     }
 }
@@ -267,6 +275,53 @@ impl App {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tui::test_feeds::{feeds, keys};
+    use std::path::Path;
+
+    fn shipped() -> VisionSetup {
+        VisionSetup::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("calibration"))
+    }
+
+    #[test]
+    fn keys_tune_the_thresholds_in_use_and_enter_saves_them() {
+        let f = feeds(None);
+        let mut vision = shipped();
+        let mut h = HsvScreen::default();
+        let red = *h.range_in(&vision).unwrap();
+        let rev = vision.revision;
+        assert_eq!(
+            h.update(HsvAction::Raise, &keys(&f), &mut vision),
+            Outcome::none()
+        );
+        assert_eq!(h.range_in(&vision).unwrap().lo[0], (red.lo[0] + 1) % 180);
+        assert!(vision.revision > rev && vision.colors_unsaved());
+        h.update(HsvAction::BoundNext, &keys(&f), &mut vision);
+        h.update(HsvAction::StepLarger, &keys(&f), &mut vision);
+        h.update(HsvAction::Lower, &keys(&f), &mut vision);
+        assert_eq!(h.range_in(&vision).unwrap().hi[0], (red.hi[0] + 175) % 180);
+        let out = h.update(HsvAction::Revert, &keys(&f), &mut vision);
+        assert_eq!(*h.range_in(&vision).unwrap(), red);
+        assert_eq!(out.texts(), vec!["red: back to the saved thresholds"]);
+        let out = h.update(HsvAction::Save, &keys(&f), &mut vision);
+        let [Effect::SaveColors { path, .. }] = out.effects.as_slice() else {
+            panic!("{out:?}")
+        };
+        assert_eq!(path, &vision.colors_path());
+    }
+
+    #[test]
+    fn no_frame_no_pixel_and_the_crosshair_stays_on_the_frame() {
+        let f = feeds(None);
+        let mut vision = shipped();
+        let mut h = HsvScreen::default();
+        let out = h.update(HsvAction::TakePixel, &keys(&f), &mut vision);
+        assert_eq!(out.texts(), vec!["no frame under the crosshair yet"]);
+        assert_eq!(h.note.as_ref().map(|n| n.0), Some(LogLevel::Warn));
+        for _ in 0..100 {
+            h.update(HsvAction::Move(1, -1), &keys(&f), &mut vision);
+        }
+        assert_eq!(h.crosshair, [639.0, 0.0]);
+    }
 
     #[test]
     fn bounds_move_wrap_and_clamp() {

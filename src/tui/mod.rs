@@ -1,34 +1,42 @@
-//! The operator console: state and update logic ([`app`], one file per screen's state),
-//! the screens ([`screen`]), the keys ([`keys`], tables in [`keymap`]), layout ([`layout`]),
-//! drawing ([`view`]), themes ([`theme`]), the camera thread ([`camera`]), camera previews
-//! ([`preview`], encoded for the terminal's [`graphics`]) and the terminal event loop
-//! ([`run_console`]).
+//! The operator console: the app's dispatch ([`app`]) over screens that own their state and
+//! update (one type a screen: [`dashboard`], [`teach`], [`calib`], [`vision_screen`],
+//! [`hsv_tune`], [`tasks`], [`log_screen`]), what they read ([`ctx`], [`feeds`]) and hand
+//! back ([`outcome`], [`msg`]), the screens' list ([`screen`]), the keys ([`keys`], tables in
+//! [`keymap`]), layout ([`layout`]), drawing ([`view`]), themes ([`theme`]), the camera
+//! thread ([`camera`]), camera previews ([`preview`], encoded for the terminal's
+//! [`graphics`]) and the terminal event loop ([`run_console`]).
 
 pub mod app;
-mod arm_actions;
 pub mod calib;
+mod calib_update;
 pub mod camera;
 pub mod ctx;
+pub mod dashboard;
 pub mod effects;
 pub mod event_log;
 pub mod feeds;
 pub mod graphics;
 pub mod hsv_tune;
+pub mod jog;
 pub mod keymap;
 pub mod keys;
 pub mod layout;
-pub mod log_view;
+pub mod log_screen;
 pub mod msg;
 pub mod outcome;
 pub mod pilot_link;
 pub mod preview;
 mod preview_spec;
+pub mod replay_view;
 pub mod saved_paths;
 pub mod screen;
 pub mod sim_board;
 pub mod tasks;
 pub mod teach;
+pub mod teach_prompt;
 pub mod teach_replay;
+#[cfg(test)]
+mod test_feeds;
 pub mod theme;
 pub mod view;
 pub mod vision_screen;
@@ -222,13 +230,12 @@ fn run_with_arm<H: ArmHardware + 'static>(
     // on it with the wizard (camera.toml made from the real Kinect does not fit it).
     if spec == CameraSpec::Sim && world.is_some() {
         let own = app
-            .vision
+            .vision()
             .calib
             .as_ref()
             .is_some_and(|c| c.made_from.to_lowercase().contains("simulat"));
         if !own {
-            app.vision
-                .set_calibration(crate::sim::camera::calibration::true_calibration(&sim_cfg));
+            app.use_calibration(crate::sim::camera::calibration::true_calibration(&sim_cfg));
             app.log(
                 app::LogLevel::Info,
                 "simulated camera: using its known pose as the calibration (F3 makes your own)",
@@ -240,7 +247,7 @@ fn run_with_arm<H: ArmHardware + 'static>(
         &opts.calibration,
         sim_cfg.gripper.finger_past_tip_mm,
         cam.feed.clone(),
-        &app.vision,
+        app.vision(),
     );
     let referee = match RefereeRules::load_from_dir(&opts.calibration) {
         Ok(r) => r,
@@ -253,7 +260,7 @@ fn run_with_arm<H: ArmHardware + 'static>(
         }
     };
     let control = spawn_control_loop_with(controller, clock, CONTROL_PERIOD, Some(Box::new(pilot)));
-    let setup_errors = [&app.vision.calib_error, &app.vision.colors_error]
+    let setup_errors = [&app.vision().calib_error, &app.vision().colors_error]
         .into_iter()
         .flatten()
         .map(ToString::to_string);
@@ -263,10 +270,10 @@ fn run_with_arm<H: ArmHardware + 'static>(
     if let Some(w) = &world {
         if let Ok(w) = w.lock() {
             app.update(Msg::Sim(Box::new(w.snapshot())));
-            app.next_seed = w.layout().seed.map_or(1, |s| s + 1);
+            app.set_next_seed(w.layout().seed.map_or(1, |s| s + 1));
         }
     }
-    let rev = app.vision.revision;
+    let rev = app.vision().revision;
     let rt = Runtime::new(control, world, link, referee, rev);
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
@@ -289,6 +296,7 @@ impl PreviewSync {
             .send_if_modified(|w| std::mem::replace(w, want) != want);
         let spec = app.preview_spec();
         let frame = app
+            .feeds()
             .camera
             .as_ref()
             .and_then(|c| Some((c.frame.clone()?, c.seq)));
@@ -386,7 +394,7 @@ async fn event_loop(
             rt.carry_out(&mut app, effects);
             sync.sync(&app, &cam, &worker);
         }
-        if app.quitting {
+        if app.quitting() {
             break;
         }
     }

@@ -8,8 +8,12 @@
 //! a new seed is laid out first. On a real arm the operator lays the blocks out by hand. The
 //! tasks see the board only through the camera and the detector.
 
-use super::app::{App, Effect, LogLevel, SimRequest};
-use super::keys::TasksAction;
+use super::ctx::{Ctx, Driving};
+use super::keymap;
+use super::keys::{Binding, TasksAction};
+use super::msg::{Effect, LogLevel};
+use super::outcome::Outcome;
+use super::sim_board::SimBoard;
 use crate::autonomy::pilot::{PilotEvent, PilotRequest};
 use crate::autonomy::{RunCounts, RunStatus, Transition};
 use crate::sim::{RunFacts, RunReport, TaskId};
@@ -66,29 +70,15 @@ impl TaskRunView {
     }
 }
 
-/// The tasks screen's state.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TaskBoard {
+/// The tasks screen's state (the board it runs on is the console's [`SimBoard`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TasksScreen {
     /// The run under way or the last one.
     pub run: Option<TaskRunView>,
     /// Transition lines scrolled back from the newest.
     pub back: usize,
-    /// The simulated board is as its layout started, no run has touched it.
-    pub board_fresh: bool,
     /// The last hint or refusal.
     pub note: Option<(LogLevel, String)>,
-}
-
-impl Default for TaskBoard {
-    fn default() -> Self {
-        TaskBoard {
-            run: None,
-            back: 0,
-            // The console lays out task 1 when it starts on the simulator.
-            board_fresh: true,
-            note: None,
-        }
-    }
 }
 
 /// The paper team's time for a task on real hardware (TASKS.md), seconds.
@@ -103,97 +93,109 @@ pub fn paper_time_s(task: TaskId) -> Option<f64> {
     }
 }
 
-impl App {
-    fn tasks_note(&mut self, level: LogLevel, text: impl Into<String>) {
+impl TasksScreen {
+    fn say(&mut self, out: &mut Outcome, level: LogLevel, text: impl Into<String>) {
         let text = text.into();
-        self.log(level, text.clone());
-        self.tasks.note = Some((level, text));
+        out.log(level, text.clone());
+        self.note = Some((level, text));
     }
 
     /// Whether a task is under way.
-    pub fn task_running(&self) -> bool {
-        self.tasks.run.as_ref().is_some_and(TaskRunView::running)
+    pub fn running(&self) -> Option<TaskId> {
+        self.run.as_ref().filter(|r| r.running()).map(|r| r.task)
     }
 
-    /// Carries out a tasks key.
-    pub(super) fn act_tasks(&mut self, a: TasksAction) -> Vec<Effect> {
+    /// The screen's key tables, in status-line order.
+    pub fn key_tables(on_sim: bool) -> Vec<&'static [Binding]> {
+        let mut t = vec![keymap::TASKS];
+        if on_sim {
+            t.push(keymap::TASKS_SIM);
+        }
+        t
+    }
+
+    /// Carries out a tasks key; a start on the simulator may lay the board out first.
+    pub fn update(&mut self, a: TasksAction, ctx: &Ctx<'_>, board: &mut SimBoard) -> Outcome {
+        let mut out = Outcome::none();
         match a {
-            TasksAction::Start(task) => self.start_task(task),
+            TasksAction::Start(task) => return self.start(task, ctx, board),
             TasksAction::Abort => {
-                if self.task_running() {
-                    self.tasks_note(LogLevel::Warn, "abort asked (Esc)");
-                    vec![Effect::Pilot(PilotRequest::Abort(
+                if self.running().is_some() {
+                    self.say(&mut out, LogLevel::Warn, "abort asked (Esc)");
+                    out.push(Effect::Pilot(PilotRequest::Abort(
                         "aborted by the operator (Esc)".into(),
-                    ))]
+                    )));
                 } else {
-                    self.tasks_note(LogLevel::Info, "no task to abort");
-                    Vec::new()
+                    self.say(&mut out, LogLevel::Info, "no task to abort");
                 }
             }
             TasksAction::ResetBoard => {
-                if self.task_running() {
-                    self.tasks_note(LogLevel::Warn, "a task is running: Esc aborts it first");
-                    return Vec::new();
+                if self.running().is_some() {
+                    let why = "a task is running: Esc aborts it first";
+                    self.say(&mut out, LogLevel::Warn, why);
+                    return out;
                 }
-                if self.sim.is_none() {
-                    self.tasks_note(LogLevel::Warn, "the board resets on the simulator only");
-                    return Vec::new();
+                if ctx.sim().is_none() {
+                    let why = "the board resets on the simulator only";
+                    self.say(&mut out, LogLevel::Warn, why);
+                    return out;
                 }
-                self.tasks.board_fresh = true;
-                self.tasks_note(LogLevel::Info, "the board is back as its layout started");
-                vec![Effect::Sim(SimRequest::Reset)]
+                self.say(
+                    &mut out,
+                    LogLevel::Info,
+                    "the board is back as its layout started",
+                );
+                board.reset(&mut out);
             }
             TasksAction::ScrollUp => {
-                let n = self.tasks.run.as_ref().map_or(0, |r| r.transitions.len());
-                self.tasks.back = (self.tasks.back + 1).min(n.saturating_sub(1));
-                Vec::new()
+                let n = self.run.as_ref().map_or(0, |r| r.transitions.len());
+                self.back = (self.back + 1).min(n.saturating_sub(1));
             }
-            TasksAction::ScrollDown => {
-                self.tasks.back = self.tasks.back.saturating_sub(1);
-                Vec::new()
-            }
+            TasksAction::ScrollDown => self.back = self.back.saturating_sub(1),
         }
+        out
     }
 
-    fn start_task(&mut self, task: TaskId) -> Vec<Effect> {
-        if let Some(r) = self.tasks.run.as_ref().filter(|r| r.running()) {
-            let text = format!("{} is running: Esc aborts it first", r.task.title());
-            self.tasks_note(LogLevel::Warn, text);
-            return Vec::new();
+    fn start(&mut self, task: TaskId, ctx: &Ctx<'_>, board: &mut SimBoard) -> Outcome {
+        let mut out = Outcome::none();
+        if let Some(running) = self.running() {
+            let text = format!("{} is running: Esc aborts it first", running.title());
+            self.say(&mut out, LogLevel::Warn, text);
+            return out;
         }
-        if self.teach.replaying() {
-            self.tasks_note(
+        if ctx.driving == Driving::Replay {
+            self.say(
+                &mut out,
                 LogLevel::Warn,
                 "a replay is running: Esc on the Teach screen (F2) stops it first",
             );
-            return Vec::new();
+            return out;
         }
-        let Some(t) = &self.telemetry else {
-            self.tasks_note(LogLevel::Warn, "no contact with the arm yet");
-            return Vec::new();
+        let Some(t) = ctx.telemetry() else {
+            self.say(&mut out, LogLevel::Warn, "no contact with the arm yet");
+            return out;
         };
         if t.estop.is_some() {
-            self.tasks_note(
+            self.say(
+                &mut out,
                 LogLevel::Warn,
                 "E-stop engaged: clear it first (c on the dashboard)",
             );
-            return Vec::new();
+            return out;
         }
         if !t.torque_on {
-            self.tasks_note(
+            self.say(
+                &mut out,
                 LogLevel::Warn,
                 "torque is off: switch it on first (t on the dashboard)",
             );
-            return Vec::new();
+            return out;
         }
-        let clamped_at_start = t.clamped_total;
-        let mut effects = Vec::new();
         let mut seed = None;
-        if let Some(snap) = &self.sim {
-            let as_laid_out = snap.task == Some(task) && self.tasks.board_fresh;
-            if as_laid_out {
+        if let Some(snap) = ctx.sim() {
+            if snap.task == Some(task) && board.fresh {
                 seed = snap.seed;
-                self.log(
+                out.log(
                     LogLevel::Info,
                     format!(
                         "{} on the board as laid out (seed {})",
@@ -202,50 +204,54 @@ impl App {
                     ),
                 );
             } else {
-                seed = Some(self.next_seed);
-                effects.extend(self.load_task(task));
-                if effects.is_empty() {
-                    // The layout could not be made; load_task said why.
-                    return effects;
+                seed = Some(board.next_seed);
+                if !board.lay_out(task, true, &mut out) {
+                    // The layout could not be made; the board said why.
+                    return out;
                 }
             }
         }
-        self.tasks.board_fresh = false;
-        self.tasks.back = 0;
-        self.tasks.run = Some(TaskRunView {
+        board.fresh = false;
+        self.back = 0;
+        self.run = Some(TaskRunView {
             task,
             seed,
-            requested_s: self.now_s(),
+            requested_s: ctx.now_s(),
             started: false,
             status: None,
             transitions: Vec::new(),
             end: None,
             report: None,
             judging: false,
-            clamped_at_start,
+            clamped_at_start: t.clamped_total,
         });
-        self.tasks_note(LogLevel::Info, format!("starting {}", task.title()));
-        effects.push(Effect::Pilot(PilotRequest::Start(task)));
-        effects
+        self.say(
+            &mut out,
+            LogLevel::Info,
+            format!("starting {}", task.title()),
+        );
+        out.push(Effect::Pilot(PilotRequest::Start(task)));
+        out
     }
 
     /// A task event from the pilot.
-    pub(super) fn on_task_event(&mut self, e: PilotEvent) -> Vec<Effect> {
-        let clamped_now = self.telemetry.as_ref().map_or(0, |t| t.clamped_total);
-        let on_sim = self.sim.is_some();
-        let Some(run) = self.tasks.run.as_mut() else {
-            return Vec::new();
+    pub fn on_pilot(&mut self, e: PilotEvent, ctx: &Ctx<'_>) -> Outcome {
+        let mut out = Outcome::none();
+        let clamped_now = ctx.telemetry().map_or(0, |t| t.clamped_total);
+        let on_sim = ctx.sim().is_some();
+        let Some(run) = self.run.as_mut() else {
+            return out;
         };
         match e {
             PilotEvent::Started(task) if task == run.task => run.started = true,
             PilotEvent::Transition(tr) => {
                 let line = format!("{}: {} -> {}: {}", run.task, tr.from, tr.to, tr.reason);
                 run.transitions.push(tr);
-                if self.tasks.back > 0 {
+                if self.back > 0 {
                     // Keep the lines in view where they are while reading back.
-                    self.tasks.back += 1;
+                    self.back += 1;
                 }
-                self.log(LogLevel::Info, line);
+                out.log(LogLevel::Info, line);
             }
             PilotEvent::Status(s) => run.status = Some(s),
             PilotEvent::Finished {
@@ -285,20 +291,21 @@ impl App {
                 } else {
                     LogLevel::Warn
                 };
-                self.tasks_note(level, text);
+                self.say(&mut out, level, text);
                 if on_sim {
-                    return vec![Effect::JudgeRun(Box::new(facts))];
+                    out.push(Effect::JudgeRun(Box::new(facts)));
                 }
             }
             _ => {}
         }
-        Vec::new()
+        out
     }
 
     /// The referee's report arrived.
-    pub(super) fn on_report(&mut self, r: RunReport) {
-        let Some(run) = self.tasks.run.as_mut() else {
-            return;
+    pub fn on_report(&mut self, r: RunReport) -> Outcome {
+        let mut out = Outcome::none();
+        let Some(run) = self.run.as_mut() else {
+            return out;
         };
         run.judging = false;
         let line = format!(
@@ -310,6 +317,63 @@ impl App {
             r.max_score
         );
         run.report = Some(Box::new(r));
-        self.log(LogLevel::Info, line);
+        out.log(LogLevel::Info, line);
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tui::test_feeds::{feeds, holding, keys, limp};
+
+    #[test]
+    fn a_start_on_a_real_arm_asks_the_pilot_and_follows_the_run() {
+        let f = feeds(Some(holding()));
+        let mut t = TasksScreen::default();
+        let mut board = SimBoard::default();
+        let out = t.update(TasksAction::Start(TaskId::PickStack), &keys(&f), &mut board);
+        assert_eq!(
+            out.effects,
+            vec![Effect::Pilot(PilotRequest::Start(TaskId::PickStack))]
+        );
+        assert_eq!(t.running(), Some(TaskId::PickStack));
+        assert_eq!(t.run.as_ref().map(|r| r.seed), Some(None), "no layout");
+        let again = t.update(TasksAction::Start(TaskId::LineUp), &keys(&f), &mut board);
+        assert!(again.effects.is_empty());
+        assert!(again.texts()[0].contains("Esc aborts it first"));
+
+        let done = PilotEvent::Finished {
+            task: TaskId::PickStack,
+            counts: RunCounts::default(),
+            reason: None,
+            elapsed_s: 12.5,
+        };
+        let out = t.on_pilot(done, &keys(&f));
+        assert!(out.effects.is_empty(), "no referee on a real arm");
+        assert_eq!(out.texts(), vec!["Task 2: Pick 'n stack done in 12.5 s"]);
+        assert_eq!(t.running(), None);
+        assert!(t.run.as_ref().is_some_and(|r| !r.judging));
+    }
+
+    #[test]
+    fn a_start_is_refused_while_a_replay_runs_or_the_arm_is_limp() {
+        let f = feeds(Some(holding()));
+        let mut t = TasksScreen::default();
+        let mut board = SimBoard::default();
+        let replay = f.ctx(Driving::Replay);
+        let out = t.update(TasksAction::Start(TaskId::PickPlace), &replay, &mut board);
+        assert!(out.effects.is_empty() && out.texts()[0].contains("a replay is running"));
+        let limp = feeds(Some(limp()));
+        let out = t.update(
+            TasksAction::Start(TaskId::PickPlace),
+            &keys(&limp),
+            &mut board,
+        );
+        assert!(out.texts()[0].contains("torque is off"), "{out:?}");
+        assert!(t.run.is_none());
+        let out = t.update(TasksAction::Abort, &keys(&f), &mut board);
+        assert!(out.effects.is_empty());
+        assert_eq!(t.note.map(|n| n.1), Some("no task to abort".to_string()));
     }
 }

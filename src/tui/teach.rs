@@ -2,52 +2,25 @@
 //! it changed since it was saved), the name prompt for saving and loading, and the replay
 //! settings. Recording takes the arm's present joints and grip (on a real arm torque can be
 //! off and the arm moved by hand; on the simulator it is jogged). Paths are files
-//! `NAME.toml` in the `paths` folder of the calibration directory. The replay itself runs in
-//! the control loop (the pilot); what it reports is kept in [`super::teach_replay`].
+//! `NAME.toml` in the `paths` folder of the calibration directory. The name prompt is in
+//! [`super::teach_prompt`]; the replay itself runs in the control loop (the pilot), and what
+//! it reports is kept in [`super::teach_replay`].
 
-use super::app::{App, Effect, LogLevel};
-use super::keys::TeachAction;
-use super::msg::FileError;
-use super::saved_paths::ListPathsError;
-use super::teach_replay::ReplayView;
-use crate::autonomy::pilot::{PilotRequest, ReplayRequest};
+use super::ctx::Ctx;
+use super::keymap;
+use super::keys::{Binding, TeachAction};
+use super::msg::LogLevel;
+use super::outcome::Outcome;
+use super::replay_view::ReplayView;
+use super::teach_prompt::{NamePrompt, PromptKind};
 use crate::autonomy::teach::{GripState, ReplaySpeed, TaughtPath, Waypoint};
 use crate::config::ArmConfig;
 use crate::kinematics::{Joint, JointVector};
-use std::path::PathBuf;
-
-/// Longest path name, characters.
-pub const MAX_NAME_CHARS: usize = 40;
-
-/// What the name prompt is for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PromptKind {
-    /// Save under the name.
-    Save,
-    /// Load the path of that name.
-    Load,
-}
-
-/// The name prompt.
-#[derive(Debug, Clone)]
-pub struct NamePrompt {
-    /// Save or load.
-    pub kind: PromptKind,
-    /// The name typed so far.
-    pub text: String,
-    /// Saved paths' names, once listed.
-    pub names: Vec<String>,
-    /// Why the saved paths could not be listed.
-    pub list_error: Option<ListPathsError>,
-    /// Which saved name ↑/↓ last put in.
-    pub pick: Option<usize>,
-    /// Loading would drop unsaved waypoints: Enter again to go on.
-    pub confirm_discard: bool,
-}
+use std::path::{Path, PathBuf};
 
 /// The teach screen's state.
 #[derive(Debug, Clone)]
-pub struct Teacher {
+pub struct TeachScreen {
     /// The path being taught (its name is empty until it is saved or loaded).
     pub path: TaughtPath,
     /// The selected waypoint.
@@ -72,12 +45,14 @@ pub struct Teacher {
     pub max_speed_rad_s: JointVector,
     /// Grip angles open and closed, radians.
     pub grip_rad: (f64, f64),
+    /// Where paths are saved: `paths` in the calibration directory.
+    paths_dir: PathBuf,
 }
 
-impl Teacher {
-    /// An empty path, slow single replays.
-    pub fn new(arm: &ArmConfig) -> Self {
-        Teacher {
+impl TeachScreen {
+    /// An empty path, slow single replays, paths saved in `paths_dir`.
+    pub fn new(arm: &ArmConfig, paths_dir: PathBuf) -> Self {
+        TeachScreen {
             path: TaughtPath {
                 name: String::new(),
                 waypoints: Vec::new(),
@@ -96,7 +71,18 @@ impl Teacher {
                 arm.gripper.open_deg.to_radians(),
                 arm.gripper.closed_deg.to_radians(),
             ),
+            paths_dir,
         }
+    }
+
+    /// Where taught paths are saved.
+    pub fn paths_dir(&self) -> &Path {
+        &self.paths_dir
+    }
+
+    /// Saves paths in `dir` from now on.
+    pub fn set_paths_dir(&mut self, dir: PathBuf) {
+        self.paths_dir = dir;
     }
 
     /// The name shown and used for the replay's CSV: the path's, or "untitled".
@@ -124,190 +110,88 @@ impl Teacher {
             GripState::Open
         }
     }
-}
 
-/// Why a typed name cannot be a path's file name.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[non_exhaustive]
-pub enum NameError {
-    /// Nothing was typed.
-    #[error("type a name first (letters, digits, - and _)")]
-    Empty,
-    /// More than [`MAX_NAME_CHARS`] characters.
-    #[error("the name \"{name}\" is longer than {max} characters")]
-    TooLong {
-        /// The name typed.
-        name: String,
-        /// The most characters a name may have.
-        max: usize,
-    },
-    /// A character a file name here cannot hold.
-    #[error("the name \"{name}\" holds \"{found}\": use letters, digits, - and _")]
-    BadChar {
-        /// The name typed.
-        name: String,
-        /// The first character that is not a letter, a digit, `-` or `_`.
-        found: char,
-    },
-}
-
-/// Whether a name can be a file name here: letters, digits, `-` and `_`, 1 to 40 of them.
-pub fn check_name(name: &str) -> Result<(), NameError> {
-    if name.is_empty() {
-        return Err(NameError::Empty);
-    }
-    if name.chars().count() > MAX_NAME_CHARS {
-        return Err(NameError::TooLong {
-            name: name.to_string(),
-            max: MAX_NAME_CHARS,
-        });
-    }
-    if let Some(found) = name
-        .chars()
-        .find(|c| !(c.is_ascii_alphanumeric() || *c == '-' || *c == '_'))
-    {
-        return Err(NameError::BadChar {
-            name: name.to_string(),
-            found,
-        });
-    }
-    Ok(())
-}
-
-impl App {
-    /// Where taught paths are saved: `paths` in the calibration directory.
-    pub fn paths_dir(&self) -> PathBuf {
-        self.vision.dir.join("paths")
+    /// The key tables in force: while a name is typed, only the prompt's.
+    pub fn key_tables(&self) -> Vec<&'static [Binding]> {
+        if self.prompt.is_some() {
+            vec![keymap::TEACH_PROMPT]
+        } else {
+            vec![keymap::TEACH]
+        }
     }
 
-    pub(super) fn teach_note(&mut self, level: LogLevel, text: impl Into<String>) {
+    /// Notes a hint or refusal on the screen and in the log.
+    pub(super) fn say(&mut self, out: &mut Outcome, level: LogLevel, text: impl Into<String>) {
         let text = text.into();
-        self.log(level, text.clone());
-        self.teach.note = Some((level, text));
-    }
-
-    /// Why the arm cannot be moved from the keys now (a task or a replay drives it).
-    pub fn pilot_busy(&self) -> Option<String> {
-        if let Some(r) = self.tasks.run.as_ref().filter(|r| r.running()) {
-            return Some(format!(
-                "{} is running: Esc on the Tasks screen (F6) aborts it",
-                r.task.title()
-            ));
-        }
-        if self.teach.replaying() {
-            return Some("a replay is running: Esc on the Teach screen (F2) stops it".into());
-        }
-        None
+        out.log(level, text.clone());
+        self.note = Some((level, text));
     }
 
     /// Carries out a teach key.
-    pub(super) fn act_teach(&mut self, a: TeachAction) -> Vec<Effect> {
+    pub fn update(&mut self, a: TeachAction, ctx: &Ctx<'_>) -> Outcome {
+        let mut out = Outcome::none();
         if a != TeachAction::New {
-            self.teach.confirm_new = false;
+            self.confirm_new = false;
         }
-        if self.teach.prompt.is_some() {
-            return self.act_prompt(a);
+        if self.prompt.is_some() {
+            return self.prompt_key(a);
         }
         match a {
             TeachAction::Record | TeachAction::Rerecord => {
-                return self.record(a == TeachAction::Rerecord);
+                return self.record(a == TeachAction::Rerecord, ctx);
             }
             TeachAction::Delete => {
-                let t = &mut self.teach;
-                if t.path.waypoints.is_empty() {
-                    self.teach_note(LogLevel::Warn, "no waypoint to delete");
+                if self.path.waypoints.is_empty() {
+                    self.say(&mut out, LogLevel::Warn, "no waypoint to delete");
                 } else {
-                    let i = t.selected.min(t.path.waypoints.len() - 1);
-                    t.path.waypoints.remove(i);
-                    t.selected = i.min(t.path.waypoints.len().saturating_sub(1));
-                    t.dirty = true;
-                    self.teach_note(LogLevel::Info, format!("waypoint {} deleted", i + 1));
+                    let i = self.selected.min(self.path.waypoints.len() - 1);
+                    self.path.waypoints.remove(i);
+                    self.selected = i.min(self.path.waypoints.len().saturating_sub(1));
+                    self.dirty = true;
+                    self.say(
+                        &mut out,
+                        LogLevel::Info,
+                        format!("waypoint {} deleted", i + 1),
+                    );
                 }
             }
-            TeachAction::SelectPrev => self.teach.selected = self.teach.selected.saturating_sub(1),
+            TeachAction::SelectPrev => self.selected = self.selected.saturating_sub(1),
             TeachAction::SelectNext => {
-                let n = self.teach.path.waypoints.len();
-                self.teach.selected = (self.teach.selected + 1).min(n.saturating_sub(1));
+                let n = self.path.waypoints.len();
+                self.selected = (self.selected + 1).min(n.saturating_sub(1));
             }
             TeachAction::MoveUp | TeachAction::MoveDown => {
-                let t = &mut self.teach;
-                let n = t.path.waypoints.len();
-                let i = t.selected;
+                let n = self.path.waypoints.len();
+                let i = self.selected;
                 let j = if a == TeachAction::MoveUp {
                     i.checked_sub(1)
                 } else {
                     Some(i + 1).filter(|j| *j < n)
                 };
                 if let (Some(j), true) = (j, i < n) {
-                    t.path.waypoints.swap(i, j);
-                    t.selected = j;
-                    t.dirty = true;
+                    self.path.waypoints.swap(i, j);
+                    self.selected = j;
+                    self.dirty = true;
                 }
             }
-            TeachAction::New => {
-                if self.teach.dirty && !self.teach.confirm_new {
-                    self.teach.confirm_new = true;
-                    self.teach_note(
-                        LogLevel::Warn,
-                        "the waypoints are not saved: n again starts a new path anyway (s saves)",
-                    );
-                } else {
-                    self.teach.path = TaughtPath {
-                        name: String::new(),
-                        waypoints: Vec::new(),
-                    };
-                    self.teach.selected = 0;
-                    self.teach.dirty = false;
-                    self.teach.file = None;
-                    self.teach.confirm_new = false;
-                    self.teach_note(LogLevel::Info, "new path: Enter records waypoints");
-                }
-            }
+            TeachAction::New => self.new_path(&mut out),
             TeachAction::Save | TeachAction::Load => {
                 let kind = if a == TeachAction::Save {
                     PromptKind::Save
                 } else {
                     PromptKind::Load
                 };
-                if kind == PromptKind::Save && self.teach.path.waypoints.is_empty() {
-                    self.teach_note(
-                        LogLevel::Warn,
-                        "nothing to save: record a waypoint first (Enter)",
-                    );
-                    return Vec::new();
-                }
-                self.teach.prompt = Some(NamePrompt {
-                    kind,
-                    text: if kind == PromptKind::Save {
-                        self.teach.path.name.clone()
-                    } else {
-                        String::new()
-                    },
-                    names: Vec::new(),
-                    list_error: None,
-                    pick: None,
-                    confirm_discard: false,
-                });
-                return vec![Effect::ListPaths {
-                    dir: self.paths_dir(),
-                }];
+                return self.open_prompt(kind);
             }
             TeachAction::ToggleSpeed => {
-                self.teach.speed = match self.teach.speed {
+                self.speed = match self.speed {
                     ReplaySpeed::Slow => ReplaySpeed::Fast,
                     ReplaySpeed::Fast => ReplaySpeed::Slow,
                 };
             }
-            TeachAction::ToggleLoop => self.teach.looped = !self.teach.looped,
-            TeachAction::Replay => return self.start_replay(),
-            TeachAction::Abort => {
-                if self.teach.replaying() {
-                    return vec![Effect::Pilot(PilotRequest::Abort(
-                        "stopped by the operator (Esc)".into(),
-                    ))];
-                }
-                self.teach_note(LogLevel::Info, "no replay to stop");
-            }
+            TeachAction::ToggleLoop => self.looped = !self.looped,
+            TeachAction::Replay => return self.start_replay(ctx),
+            TeachAction::Abort => return self.stop_replay(),
             TeachAction::Type(_)
             | TeachAction::Erase
             | TeachAction::PickPrev
@@ -315,243 +199,72 @@ impl App {
             | TeachAction::Confirm
             | TeachAction::Cancel => {}
         }
-        Vec::new()
+        out
     }
 
-    fn record(&mut self, into_selected: bool) -> Vec<Effect> {
-        if let Some(why) = self.pilot_busy() {
-            self.teach_note(LogLevel::Warn, why);
-            return Vec::new();
+    fn new_path(&mut self, out: &mut Outcome) {
+        if self.dirty && !self.confirm_new {
+            self.confirm_new = true;
+            self.say(
+                out,
+                LogLevel::Warn,
+                "the waypoints are not saved: n again starts a new path anyway (s saves)",
+            );
+        } else {
+            self.path = TaughtPath {
+                name: String::new(),
+                waypoints: Vec::new(),
+            };
+            self.selected = 0;
+            self.dirty = false;
+            self.file = None;
+            self.confirm_new = false;
+            self.say(out, LogLevel::Info, "new path: Enter records waypoints");
         }
-        let Some(t) = &self.telemetry else {
-            self.teach_note(LogLevel::Warn, "no contact with the arm yet");
-            return Vec::new();
+    }
+
+    fn record(&mut self, into_selected: bool, ctx: &Ctx<'_>) -> Outcome {
+        let mut out = Outcome::none();
+        if let Some(why) = ctx.driving.busy() {
+            self.say(&mut out, LogLevel::Warn, why);
+            return out;
+        }
+        let Some(t) = ctx.telemetry() else {
+            self.say(&mut out, LogLevel::Warn, "no contact with the arm yet");
+            return out;
         };
         let q = t.present_rad();
         let g = Joint::Grip.index();
-        let grip = self
-            .teach
-            .grip_of(t.torque_on, t.goal_rad[g], t.joints[g].position_rad);
+        let grip = self.grip_of(t.torque_on, t.goal_rad[g], t.joints[g].position_rad);
         let w = Waypoint::from_joints(&q, grip);
-        let tp = &mut self.teach;
-        let n = tp.path.waypoints.len();
+        let n = self.path.waypoints.len();
         let text = if into_selected {
             if n == 0 {
-                self.teach_note(
+                self.say(
+                    &mut out,
                     LogLevel::Warn,
                     "no waypoint to re-record: Enter records one",
                 );
-                return Vec::new();
+                return out;
             }
-            let i = tp.selected.min(n - 1);
+            let i = self.selected.min(n - 1);
             // Keep the dwell the operator may have set in the file.
-            let dwell_s = tp.path.waypoints[i].dwell_s;
-            tp.path.waypoints[i] = Waypoint { dwell_s, ..w };
+            let dwell_s = self.path.waypoints[i].dwell_s;
+            self.path.waypoints[i] = Waypoint { dwell_s, ..w };
             format!("waypoint {} re-recorded", i + 1)
         } else {
             let at = if n == 0 {
                 0
             } else {
-                tp.selected.min(n - 1) + 1
+                self.selected.min(n - 1) + 1
             };
-            tp.path.waypoints.insert(at, w);
-            tp.selected = at;
+            self.path.waypoints.insert(at, w);
+            self.selected = at;
             format!("waypoint {} recorded ({} in all)", at + 1, n + 1)
         };
-        tp.dirty = true;
-        self.teach_note(LogLevel::Info, text);
-        Vec::new()
-    }
-
-    fn start_replay(&mut self) -> Vec<Effect> {
-        if self.teach.replaying() {
-            self.teach_note(LogLevel::Warn, "a replay is running: Esc stops it first");
-            return Vec::new();
-        }
-        if let Some(why) = self.pilot_busy() {
-            self.teach_note(LogLevel::Warn, why);
-            return Vec::new();
-        }
-        if self.teach.path.waypoints.is_empty() {
-            self.teach_note(
-                LogLevel::Warn,
-                "nothing to replay: record waypoints (Enter) or load a path (l)",
-            );
-            return Vec::new();
-        }
-        let Some(t) = &self.telemetry else {
-            self.teach_note(LogLevel::Warn, "no contact with the arm yet");
-            return Vec::new();
-        };
-        if t.estop.is_some() {
-            self.teach_note(
-                LogLevel::Warn,
-                "E-stop engaged: clear it first (c on the dashboard)",
-            );
-            return Vec::new();
-        }
-        if !t.torque_on {
-            self.teach_note(
-                LogLevel::Warn,
-                "torque is off: t switches it on (the arm holds where it is), then p replays",
-            );
-            return Vec::new();
-        }
-        let loops = if self.teach.looped { None } else { Some(1) };
-        let mut path = self.teach.path.clone();
-        path.name = self.teach.shown_name().to_string();
-        let now = self.now_s();
-        self.teach.replay = Some(ReplayView::new(
-            path.name.clone(),
-            self.teach.speed,
-            loops,
-            now,
-        ));
-        self.teach_note(
-            LogLevel::Info,
-            format!(
-                "replaying \"{}\" ({} waypoints, {}, {})",
-                path.name,
-                path.waypoints.len(),
-                speed_name(self.teach.speed),
-                if self.teach.looped {
-                    "looped until Esc"
-                } else {
-                    "once"
-                }
-            ),
-        );
-        vec![Effect::Pilot(PilotRequest::Replay(Box::new(
-            ReplayRequest {
-                path,
-                speed: self.teach.speed,
-                loops,
-            },
-        )))]
-    }
-
-    fn act_prompt(&mut self, a: TeachAction) -> Vec<Effect> {
-        let Some(p) = self.teach.prompt.as_mut() else {
-            return Vec::new();
-        };
-        match a {
-            TeachAction::Type(c) => {
-                if p.text.chars().count() < MAX_NAME_CHARS {
-                    p.text.push(c);
-                }
-                p.confirm_discard = false;
-            }
-            TeachAction::Erase => {
-                p.text.pop();
-                p.confirm_discard = false;
-            }
-            TeachAction::PickPrev | TeachAction::PickNext if !p.names.is_empty() => {
-                let n = p.names.len();
-                let i = match (p.pick, a) {
-                    (None, TeachAction::PickPrev) => n - 1,
-                    (None, _) => 0,
-                    (Some(i), TeachAction::PickPrev) => (i + n - 1) % n,
-                    (Some(i), _) => (i + 1) % n,
-                };
-                p.pick = Some(i);
-                p.text = p.names[i].clone();
-            }
-            TeachAction::Cancel => self.teach.prompt = None,
-            TeachAction::Confirm => return self.confirm_prompt(),
-            _ => {}
-        }
-        Vec::new()
-    }
-
-    fn confirm_prompt(&mut self) -> Vec<Effect> {
-        let Some(p) = self.teach.prompt.clone() else {
-            return Vec::new();
-        };
-        if let Err(e) = check_name(&p.text) {
-            self.teach_note(LogLevel::Warn, e.to_string());
-            return Vec::new();
-        }
-        let file = self.paths_dir().join(format!("{}.toml", p.text));
-        match p.kind {
-            PromptKind::Save => {
-                self.teach.prompt = None;
-                let mut path = self.teach.path.clone();
-                path.name = p.text;
-                vec![Effect::SavePath {
-                    file,
-                    path: Box::new(path),
-                }]
-            }
-            PromptKind::Load => {
-                if self.teach.dirty && !p.confirm_discard {
-                    if let Some(p) = self.teach.prompt.as_mut() {
-                        p.confirm_discard = true;
-                    }
-                    self.teach_note(
-                        LogLevel::Warn,
-                        "the waypoints taught are not saved: Enter again loads anyway, Esc keeps them",
-                    );
-                    return Vec::new();
-                }
-                self.teach.prompt = None;
-                vec![Effect::LoadPath { file }]
-            }
-        }
-    }
-
-    /// The saved paths' names arrived.
-    pub(super) fn path_names(&mut self, result: Result<Vec<String>, ListPathsError>) {
-        if let Some(p) = self.teach.prompt.as_mut() {
-            match result {
-                Ok(n) => {
-                    p.names = n;
-                    p.list_error = None;
-                }
-                Err(e) => p.list_error = Some(e),
-            }
-        }
-    }
-
-    /// A path was read.
-    pub(super) fn path_loaded(
-        &mut self,
-        file: PathBuf,
-        result: Result<Box<TaughtPath>, FileError>,
-    ) {
-        match result {
-            Ok(path) => {
-                let n = path.waypoints.len();
-                self.teach.path = *path;
-                self.teach.selected = 0;
-                self.teach.dirty = false;
-                self.teach_note(
-                    LogLevel::Info,
-                    format!("loaded {} ({n} waypoints)", file.display()),
-                );
-                self.teach.file = Some(file);
-            }
-            Err(e) => self.teach_note(LogLevel::Error, format!("not loaded: {e}")),
-        }
-    }
-
-    /// A path was written.
-    pub(super) fn path_saved(&mut self, file: PathBuf, result: Result<Box<TaughtPath>, FileError>) {
-        match result {
-            Ok(path) => {
-                self.teach.path.name = path.name;
-                self.teach.dirty = false;
-                self.teach_note(
-                    LogLevel::Info,
-                    format!(
-                        "saved {} ({} waypoints)",
-                        file.display(),
-                        path.waypoints.len()
-                    ),
-                );
-                self.teach.file = Some(file);
-            }
-            Err(e) => self.teach_note(LogLevel::Error, format!("not saved: {e}")),
-        }
+        self.dirty = true;
+        self.say(&mut out, LogLevel::Info, text);
+        out
     }
 }
 
@@ -566,32 +279,74 @@ pub fn speed_name(s: ReplaySpeed) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tui::ctx::Driving;
+    use crate::tui::test_feeds::{feeds, holding, keys, limp};
 
-    #[test]
-    fn names_are_plain_file_names() {
-        assert!(check_name("square-2_b").is_ok());
-        assert_eq!(check_name(""), Err(NameError::Empty));
-        let e = check_name("a/b").unwrap_err();
-        assert_eq!(
-            e,
-            NameError::BadChar {
-                name: "a/b".into(),
-                found: '/'
-            }
-        );
-        assert!(e.to_string().contains("\"a/b\" holds \"/\""), "{e}");
-        let long = check_name(&"x".repeat(41)).unwrap_err();
-        assert!(matches!(long, NameError::TooLong { max: 40, .. }), "{long}");
+    fn teach() -> TeachScreen {
+        TeachScreen::new(&ArmConfig::builtin(), PathBuf::from("calibration/paths"))
     }
 
     #[test]
     fn the_grip_recorded_is_the_one_commanded_unless_limp() {
-        let t = Teacher::new(&ArmConfig::builtin());
+        let t = teach();
         let (open, closed) = t.grip_rad;
         // Closed on a block: the fingers stopped a third of the way, but closed was asked.
         let part = open + (closed - open) / 3.0;
         assert_eq!(t.grip_of(true, closed, part), GripState::Closed);
         assert_eq!(t.grip_of(false, closed, part), GripState::Open);
         assert_eq!(t.grip_of(false, open, closed - 0.01), GripState::Closed);
+    }
+
+    #[test]
+    fn waypoints_are_recorded_after_the_selected_one_and_edited() {
+        let f = feeds(Some(holding()));
+        let mut t = teach();
+        for _ in 0..3 {
+            t.update(TeachAction::Record, &keys(&f));
+        }
+        assert_eq!((t.path.waypoints.len(), t.selected, t.dirty), (3, 2, true));
+        assert_eq!(
+            t.note.as_ref().map(|n| n.1.as_str()),
+            Some("waypoint 3 recorded (3 in all)")
+        );
+        let q = f
+            .telemetry
+            .as_ref()
+            .map(|t| t.present_rad())
+            .unwrap_or_default();
+        assert_eq!(
+            t.path.waypoints[0],
+            Waypoint::from_joints(&q, GripState::Open)
+        );
+        t.update(TeachAction::MoveUp, &keys(&f));
+        assert_eq!(t.selected, 1);
+        let out = t.update(TeachAction::Delete, &keys(&f));
+        assert_eq!(out.texts(), vec!["waypoint 2 deleted"]);
+        assert_eq!((t.path.waypoints.len(), t.selected), (2, 1));
+        // n asks once before it drops unsaved waypoints.
+        t.update(TeachAction::New, &keys(&f));
+        assert_eq!(t.path.waypoints.len(), 2);
+        t.update(TeachAction::New, &keys(&f));
+        assert!(t.path.waypoints.is_empty() && !t.dirty);
+    }
+
+    #[test]
+    fn nothing_is_recorded_while_a_task_drives_or_without_the_arm() {
+        let f = feeds(Some(holding()));
+        let mut t = teach();
+        let out = t.update(
+            TeachAction::Record,
+            &f.ctx(Driving::Task(crate::sim::TaskId::PickPlace)),
+        );
+        assert!(out.texts()[0].contains("Esc on the Tasks screen"));
+        let none = feeds(None);
+        t.update(TeachAction::Record, &keys(&none));
+        assert!(t.path.waypoints.is_empty());
+        let limp = feeds(Some(limp()));
+        let out = t.update(TeachAction::Rerecord, &keys(&limp));
+        assert_eq!(
+            out.texts(),
+            vec!["no waypoint to re-record: Enter records one"]
+        );
     }
 }

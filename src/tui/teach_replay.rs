@@ -1,170 +1,125 @@
-//! A replay as the teach screen follows it: the passes the pilot reports, every executed
-//! sample (the setpoint and the joints read, one per control tick), the tip where the
-//! setpoint puts it (the taught path) and where the joints read put it (the executed path),
-//! for the plot; at the end the samples are written to CSV next to the path's file, one file
-//! per speed (`NAME-executed-slow.csv`), so slow and fast can be compared.
+//! The teach screen's replays: asking the pilot for one (when nothing stands in the way),
+//! following what it reports into a [`ReplayView`], and at the end writing the samples to CSV
+//! next to the path's file, one file per speed (`NAME-executed-slow.csv`), so slow and fast
+//! can be compared. Also the plan the next replay would follow, for the plot.
 
-use super::app::{App, Effect, LogLevel};
-use super::msg::FileError;
-use super::teach::speed_name;
-use crate::autonomy::pilot::PilotEvent;
-use crate::autonomy::teach::{PathSample, Replay, ReplaySpeed};
+use super::ctx::Ctx;
+use super::msg::{Effect, FileError, LogLevel};
+use super::outcome::Outcome;
+use super::replay_view::{MAX_SAMPLES, ReplayEndView, ReplayView, TipPoint};
+use super::teach::{TeachScreen, speed_name};
+use crate::arm::ArmTelemetry;
+use crate::autonomy::pilot::{PilotEvent, PilotRequest, ReplayRequest};
+use crate::autonomy::teach::Replay;
+use crate::kinematics::Kinematics;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-/// A taught and an executed line, as plot points.
-pub type LinePair = (Vec<(f64, f64)>, Vec<(f64, f64)>);
-
-/// Samples kept (ten minutes at 100 Hz); a longer looped replay keeps its latest ones.
-pub const MAX_SAMPLES: usize = 60_000;
-/// Most points a plotted line gets (more do not show on a terminal).
-pub const MAX_PLOT_POINTS: usize = 1_500;
-
-/// One tick of the tip, taught and executed.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TipPoint {
-    /// Seconds since the replay started.
-    pub t_s: f64,
-    /// The tip where the setpoint puts it, mm.
-    pub taught_mm: [f64; 3],
-    /// The tip where the joints read put it, mm.
-    pub executed_mm: [f64; 3],
-}
-
-/// How a replay ended.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReplayEndView {
-    /// Why it stopped early, if it did.
-    pub reason: Option<String>,
-    /// Passes made.
-    pub passes: u32,
-    /// Seconds it ran.
-    pub elapsed_s: f64,
-}
-
-/// A replay under way or the last one.
-#[derive(Debug, Clone)]
-pub struct ReplayView {
-    /// The path's name.
-    pub name: String,
-    /// Slow or fast.
-    pub speed: ReplaySpeed,
-    /// Passes asked for (`None`: until stopped).
-    pub loops: Option<u32>,
-    /// Clock time it was asked for, seconds.
-    pub requested_s: f64,
-    /// The pass under way, from 1 (0 until the pilot starts it).
-    pub pass: u32,
-    /// That pass's planned duration, seconds.
-    pub pass_s: f64,
-    /// When that pass started, seconds into the replay (as far as the samples tell).
-    pub pass_started_at_s: Option<f64>,
-    /// The executed path (for the CSV).
-    pub samples: Vec<PathSample>,
-    /// The tip, taught and executed (for the plot).
-    pub points: Vec<TipPoint>,
-    /// Samples dropped from the start of a long replay.
-    pub dropped: usize,
-    /// How it ended, once it has.
-    pub end: Option<ReplayEndView>,
-    /// Where the CSV went, or why it did not.
-    pub csv: Option<Result<PathBuf, FileError>>,
-}
-
-impl ReplayView {
-    /// A replay just asked for.
-    pub fn new(name: String, speed: ReplaySpeed, loops: Option<u32>, now_s: f64) -> Self {
-        ReplayView {
-            name,
-            speed,
+impl TeachScreen {
+    /// Asks the pilot to replay the path from where the arm is, if nothing stands in the way.
+    pub(super) fn start_replay(&mut self, ctx: &Ctx<'_>) -> Outcome {
+        let mut out = Outcome::none();
+        if self.replaying() {
+            self.say(
+                &mut out,
+                LogLevel::Warn,
+                "a replay is running: Esc stops it first",
+            );
+            return out;
+        }
+        if let Some(why) = ctx.driving.busy() {
+            self.say(&mut out, LogLevel::Warn, why);
+            return out;
+        }
+        if self.path.waypoints.is_empty() {
+            self.say(
+                &mut out,
+                LogLevel::Warn,
+                "nothing to replay: record waypoints (Enter) or load a path (l)",
+            );
+            return out;
+        }
+        let Some(t) = ctx.telemetry() else {
+            self.say(&mut out, LogLevel::Warn, "no contact with the arm yet");
+            return out;
+        };
+        if t.estop.is_some() {
+            self.say(
+                &mut out,
+                LogLevel::Warn,
+                "E-stop engaged: clear it first (c on the dashboard)",
+            );
+            return out;
+        }
+        if !t.torque_on {
+            self.say(
+                &mut out,
+                LogLevel::Warn,
+                "torque is off: t switches it on (the arm holds where it is), then p replays",
+            );
+            return out;
+        }
+        let loops = if self.looped { None } else { Some(1) };
+        let mut path = self.path.clone();
+        path.name = self.shown_name().to_string();
+        self.replay = Some(ReplayView::new(
+            path.name.clone(),
+            self.speed,
             loops,
-            requested_s: now_s,
-            pass: 0,
-            pass_s: 0.0,
-            pass_started_at_s: None,
-            samples: Vec::new(),
-            points: Vec::new(),
-            dropped: 0,
-            end: None,
-            csv: None,
+            ctx.now_s(),
+        ));
+        let text = format!(
+            "replaying \"{}\" ({} waypoints, {}, {})",
+            path.name,
+            path.waypoints.len(),
+            speed_name(self.speed),
+            if self.looped {
+                "looped until Esc"
+            } else {
+                "once"
+            }
+        );
+        self.say(&mut out, LogLevel::Info, text);
+        out.push(Effect::Pilot(PilotRequest::Replay(Box::new(
+            ReplayRequest {
+                path,
+                speed: self.speed,
+                loops,
+            },
+        ))));
+        out
+    }
+
+    /// Esc: stops the replay under way.
+    pub(super) fn stop_replay(&mut self) -> Outcome {
+        if self.replaying() {
+            return Outcome::effect(Effect::Pilot(PilotRequest::Abort(
+                "stopped by the operator (Esc)".into(),
+            )));
         }
+        let mut out = Outcome::none();
+        self.say(&mut out, LogLevel::Info, "no replay to stop");
+        out
     }
 
-    /// Still going.
-    pub fn running(&self) -> bool {
-        self.end.is_none()
-    }
-
-    /// Seconds of executed path so far.
-    pub fn elapsed_s(&self) -> f64 {
-        self.end
-            .as_ref()
-            .map(|e| e.elapsed_s)
-            .or_else(|| self.points.last().map(|p| p.t_s))
-            .unwrap_or(0.0)
-    }
-
-    /// Seconds into the pass under way and that pass's planned length.
-    pub fn pass_progress_s(&self) -> (f64, f64) {
-        let pass_start = self.pass_started_at_s.unwrap_or(0.0);
-        ((self.elapsed_s() - pass_start).max(0.0), self.pass_s)
-    }
-
-    /// The largest distance between the taught and the executed tip, mm.
-    pub fn worst_gap_mm(&self) -> f64 {
-        self.points
-            .iter()
-            .map(|p| dist(&p.taught_mm, &p.executed_mm))
-            .fold(0.0, f64::max)
-    }
-
-    /// Top view (x, y) of the taught and the executed tip, thinned for plotting.
-    pub fn top_view(&self) -> LinePair {
-        let t = thin(&self.points, |p| (p.taught_mm[0], p.taught_mm[1]));
-        let e = thin(&self.points, |p| (p.executed_mm[0], p.executed_mm[1]));
-        (t, e)
-    }
-
-    /// Height over time (t, z) of the taught and the executed tip, thinned for plotting.
-    pub fn height(&self) -> LinePair {
-        let t = thin(&self.points, |p| (p.t_s, p.taught_mm[2]));
-        let e = thin(&self.points, |p| (p.t_s, p.executed_mm[2]));
-        (t, e)
-    }
-}
-
-fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
-
-/// Every k-th point so at most [`MAX_PLOT_POINTS`] remain (the last one always kept).
-pub fn thin<T>(points: &[T], f: impl Fn(&T) -> (f64, f64)) -> Vec<(f64, f64)> {
-    let step = points.len().div_ceil(MAX_PLOT_POINTS).max(1);
-    let mut out: Vec<(f64, f64)> = points.iter().step_by(step).map(&f).collect();
-    if let Some(last) = points.last() {
-        if (points.len() - 1) % step != 0 {
-            out.push(f(last));
-        }
-    }
-    out
-}
-
-impl App {
     /// The tip along the replay the next `p` would make, from where the arm is now (time,
     /// x y z in mm), thinned for plotting; `None` without waypoints or telemetry.
-    pub fn planned_tip_path(&self) -> Option<Vec<(f64, [f64; 3])>> {
-        let t = self.telemetry.as_ref()?;
-        let path = &self.teach.path;
-        if path.waypoints.is_empty() {
+    pub fn planned_tip_path(
+        &self,
+        telemetry: Option<&ArmTelemetry>,
+        kinematics: &Kinematics,
+    ) -> Option<Vec<(f64, [f64; 3])>> {
+        let t = telemetry?;
+        if self.path.waypoints.is_empty() {
             return None;
         }
         let plan = Replay::new(
-            path,
+            &self.path,
             &t.present_rad(),
-            &self.teach.max_speed_rad_s,
-            self.teach.speed,
+            &self.max_speed_rad_s,
+            self.speed,
             1,
-            self.teach.grip_rad,
+            self.grip_rad,
         );
         let n = 400;
         let d = plan.duration_s();
@@ -172,7 +127,7 @@ impl App {
             (0..=n)
                 .map(|k| {
                     let ts = d * f64::from(k) / f64::from(n);
-                    let p = self.kinematics.forward(&plan.sample(ts).0);
+                    let p = kinematics.forward(&plan.sample(ts).0);
                     (ts, [p.x_mm, p.y_mm, p.z_mm])
                 })
                 .collect(),
@@ -180,22 +135,21 @@ impl App {
     }
 
     /// The taught waypoints' tips (FK), x y z in mm.
-    pub fn waypoint_tips(&self) -> Vec<[f64; 3]> {
-        let (open, closed) = self.teach.grip_rad;
-        self.teach
-            .path
+    pub fn waypoint_tips(&self, kinematics: &Kinematics) -> Vec<[f64; 3]> {
+        let (open, closed) = self.grip_rad;
+        self.path
             .waypoints
             .iter()
             .map(|w| {
-                let p = self.kinematics.forward(&w.joints_rad(open, closed));
+                let p = kinematics.forward(&w.joints_rad(open, closed));
                 [p.x_mm, p.y_mm, p.z_mm]
             })
             .collect()
     }
 
-    /// A replay event from the pilot.
-    pub(super) fn on_replay_event(&mut self, e: PilotEvent) -> Vec<Effect> {
-        let now = self.now_s();
+    /// A replay event from the pilot; at the end the executed path is saved as CSV.
+    pub fn on_replay_event(&mut self, e: PilotEvent, ctx: &Ctx<'_>) -> Outcome {
+        let mut out = Outcome::none();
         match e {
             PilotEvent::ReplayPass {
                 name,
@@ -203,9 +157,9 @@ impl App {
                 loops,
                 pass_s,
             } => {
-                let speed = self.teach.speed;
+                let speed = self.speed;
+                let now = ctx.now_s();
                 let v = self
-                    .teach
                     .replay
                     .get_or_insert_with(|| ReplayView::new(name, speed, loops, now));
                 v.pass = pass;
@@ -214,8 +168,8 @@ impl App {
                 v.pass_started_at_s = Some(v.points.last().map_or(0.0, |p| p.t_s));
             }
             PilotEvent::ReplaySample(s) => {
-                let taught = self.kinematics.forward(&s.commanded_rad);
-                if let Some(v) = self.teach.replay.as_mut().filter(|v| v.running()) {
+                let taught = ctx.feeds.kinematics.forward(&s.commanded_rad);
+                if let Some(v) = self.replay.as_mut().filter(|v| v.running()) {
                     if v.samples.len() >= MAX_SAMPLES {
                         let cut = MAX_SAMPLES / 4;
                         v.samples.drain(..cut);
@@ -236,8 +190,8 @@ impl App {
                 reason,
                 elapsed_s,
             } => {
-                let Some(v) = self.teach.replay.as_mut().filter(|v| v.running()) else {
-                    return Vec::new();
+                let Some(v) = self.replay.as_mut().filter(|v| v.running()) else {
+                    return out;
                 };
                 v.end = Some(ReplayEndView {
                     reason: reason.clone(),
@@ -258,56 +212,110 @@ impl App {
                 } else {
                     LogLevel::Warn
                 };
-                self.teach_note(level, text);
-                if samples.is_empty() {
-                    return Vec::new();
+                self.say(&mut out, level, text);
+                if !samples.is_empty() {
+                    let file = self.paths_dir().join(format!(
+                        "{}-executed-{}.csv",
+                        self.shown_name(),
+                        speed_name(speed)
+                    ));
+                    out.push(Effect::SaveReplayCsv { file, samples });
                 }
-                let file = self.paths_dir().join(format!(
-                    "{}-executed-{}.csv",
-                    self.teach.shown_name(),
-                    speed_name(speed)
-                ));
-                return vec![Effect::SaveReplayCsv { file, samples }];
             }
             _ => {}
         }
-        Vec::new()
+        out
     }
 
     /// The replay's CSV was written.
-    pub(super) fn replay_csv_saved(&mut self, file: PathBuf, result: Result<usize, FileError>) {
-        let Some(v) = self.teach.replay.as_mut() else {
-            return;
+    pub fn on_replay_csv_saved(
+        &mut self,
+        file: PathBuf,
+        result: Result<usize, FileError>,
+    ) -> Outcome {
+        let mut out = Outcome::none();
+        let Some(v) = self.replay.as_mut() else {
+            return out;
         };
         match result {
             Ok(rows) => {
                 v.csv = Some(Ok(file.clone()));
-                self.log(
+                out.log(
                     LogLevel::Info,
                     format!("executed path: {rows} rows in {}", file.display()),
                 );
             }
             Err(e) => {
                 v.csv = Some(Err(e.clone()));
-                self.teach_note(LogLevel::Error, format!("executed path not written: {e}"));
+                self.say(
+                    &mut out,
+                    LogLevel::Error,
+                    format!("executed path not written: {e}"),
+                );
             }
         }
+        out
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::autonomy::teach::{PathSample, ReplaySpeed};
+    use crate::config::ArmConfig;
+    use crate::tui::keys::TeachAction;
+    use crate::tui::test_feeds::{feeds, holding, keys};
 
     #[test]
-    fn thinning_keeps_the_ends_and_the_bound() {
-        let pts: Vec<u32> = (0..4000).collect();
-        let t = thin(&pts, |&v| (f64::from(v), 0.0));
-        assert!(t.len() <= MAX_PLOT_POINTS + 1, "{}", t.len());
-        assert_eq!(t.first().unwrap().0, 0.0);
-        assert_eq!(t.last().unwrap().0, 3999.0);
-        let few: Vec<u32> = (0..10).collect();
-        assert_eq!(thin(&few, |&v| (f64::from(v), 0.0)).len(), 10);
-        assert!(thin::<u32>(&[], |&v| (f64::from(v), 0.0)).is_empty());
+    fn a_replay_is_asked_for_followed_and_its_path_saved() {
+        let f = feeds(Some(holding()));
+        let mut t = TeachScreen::new(&ArmConfig::builtin(), PathBuf::from("p"));
+        let out = t.update(TeachAction::Replay, &keys(&f));
+        assert!(out.effects.is_empty() && out.texts()[0].contains("nothing to replay"));
+        t.update(TeachAction::Record, &keys(&f));
+        t.update(TeachAction::ToggleSpeed, &keys(&f));
+        let out = t.update(TeachAction::Replay, &keys(&f));
+        let [Effect::Pilot(PilotRequest::Replay(r))] = out.effects.as_slice() else {
+            panic!("{out:?}")
+        };
+        assert_eq!(
+            (r.path.name.as_str(), r.speed, r.loops),
+            ("untitled", ReplaySpeed::Fast, Some(1))
+        );
+        assert!(t.replaying());
+        let again = t.update(TeachAction::Replay, &keys(&f));
+        assert!(again.effects.is_empty() && again.texts()[0].contains("Esc stops it first"));
+
+        let q = f
+            .telemetry
+            .as_ref()
+            .map(|t| t.present_rad())
+            .unwrap_or_default();
+        let sample = PathSample {
+            time_s: 0.5,
+            commanded_rad: q,
+            present_rad: q,
+            tip_mm: [100.0, 0.0, 50.0],
+        };
+        t.on_replay_event(PilotEvent::ReplaySample(sample), &keys(&f));
+        let finished = PilotEvent::ReplayFinished {
+            name: "untitled".into(),
+            passes: 1,
+            reason: None,
+            elapsed_s: 2.0,
+        };
+        let out = t.on_replay_event(finished, &keys(&f));
+        assert!(!t.replaying());
+        let [Effect::SaveReplayCsv { file, samples }] = out.effects.as_slice() else {
+            panic!("{out:?}")
+        };
+        assert_eq!(file, &PathBuf::from("p/untitled-executed-fast.csv"));
+        assert_eq!(samples.len(), 1);
+        assert!(out.texts()[0].contains("finished: 1 pass(es) in 2.0 s"));
+        assert!(t.planned_tip_path(None, &f.kinematics).is_none());
+        assert!(
+            t.planned_tip_path(f.telemetry.as_ref(), &f.kinematics)
+                .is_some()
+        );
     }
 }

@@ -1,36 +1,46 @@
 //! The vision screen's state: the block selected in the table (marked on the picture) and
 //! whether the picture is frozen.
 
-use super::app::App;
+use super::ctx::Ctx;
 use super::keys::VisionAction;
 
 /// The vision screen's state.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct VisionView {
+pub struct VisionScreen {
     /// Selected row of the detection table.
     pub selected: usize,
     /// The picture and the table are frozen.
     pub paused: bool,
 }
 
-impl App {
-    /// How many blocks the latest detection found.
-    pub fn detection_count(&self) -> usize {
-        self.preview
-            .as_ref()
-            .and_then(|p| p.detected.as_ref())
-            .and_then(|d| d.as_ref().ok())
-            .map_or(0, |d| d.blocks.len())
-    }
-
-    /// Carries out a vision key.
-    pub(super) fn act_vision(&mut self, a: VisionAction) {
-        let n = self.detection_count();
-        let v = &mut self.vision_view;
+impl VisionScreen {
+    /// Carries out a vision key (the selection stays within the blocks detected).
+    pub fn update(&mut self, a: VisionAction, ctx: &Ctx<'_>) {
+        let n = ctx.feeds.detection_count();
         match a {
-            VisionAction::SelectPrev => v.selected = v.selected.saturating_sub(1),
-            VisionAction::SelectNext => v.selected = (v.selected + 1).min(n.saturating_sub(1)),
-            VisionAction::TogglePause => v.paused = !v.paused,
+            VisionAction::SelectPrev => self.selected = self.selected.saturating_sub(1),
+            VisionAction::SelectNext => {
+                self.selected = (self.selected + 1).min(n.saturating_sub(1))
+            }
+            VisionAction::TogglePause => self.paused = !self.paused,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tui::test_feeds::{feeds, keys};
+
+    #[test]
+    fn without_detections_the_selection_stays_on_the_first_row() {
+        let f = feeds(None);
+        let mut v = VisionScreen::default();
+        v.update(VisionAction::SelectNext, &keys(&f));
+        assert_eq!(v.selected, 0);
+        v.update(VisionAction::TogglePause, &keys(&f));
+        assert!(v.paused);
+        v.update(VisionAction::TogglePause, &keys(&f));
+        assert!(!v.paused);
     }
 }

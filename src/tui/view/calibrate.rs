@@ -3,9 +3,9 @@
 //! instructions, the points, the solution's residuals and the world point under the
 //! crosshair once saved.
 
+use super::DrawCtx;
 use super::{picture, status};
-use crate::tui::app::App;
-use crate::tui::calib::{CalibStep, POINT_NAMES, POINTS};
+use crate::tui::calib::{CalibStep, CalibrateScreen, POINT_NAMES, POINTS};
 use crate::tui::layout::{self, CalibLayout};
 use crate::tui::preview::PaneId;
 use crate::vision::ExtrinsicsMethod;
@@ -14,39 +14,31 @@ use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::Style;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
-
-fn panel<'a>(app: &App, title: String, focused: bool) -> Block<'a> {
-    Block::default()
-        .borders(Borders::ALL)
-        .border_style(app.theme.border(focused))
-        .title(Span::styled(title, app.theme.title()))
-}
+use ratatui::widgets::{Paragraph, Wrap};
 
 /// Draws the screen.
-pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
+pub fn draw(frame: &mut Frame<'_>, area: Rect, w: &CalibrateScreen, dc: &DrawCtx<'_>) {
     let c = layout::chrome(area);
-    status::title_bar(frame, c.title, app, "calibrate");
-    let cell = app.graphics.cell_px();
-    let l = layout::calibrate(c.body, app.picture_px(), cell);
-    draw_picture(frame, app, &l);
-    if app.calib.step == CalibStep::World {
+    status::title_bar(frame, c.title, dc, "calibrate");
+    let cell = dc.feeds.graphics.cell_px();
+    let l = layout::calibrate(c.body, dc.feeds.picture_px(), cell);
+    draw_picture(frame, w, dc, &l);
+    if w.step == CalibStep::World {
         let side = Rect::new(
             l.loupe_block.x,
             l.loupe_block.y,
             l.loupe_block.width,
             l.loupe_block.height + l.info.height,
         );
-        draw_world(frame, side, app);
+        draw_world(frame, side, w, dc);
     } else {
-        draw_loupe(frame, app, &l);
-        draw_info(frame, l.info, app);
+        draw_loupe(frame, w, dc, &l);
+        draw_info(frame, l.info, w, dc);
     }
-    status::key_line(frame, c.keys, app);
+    status::key_line(frame, c.keys, dc);
 }
 
-fn step_title(app: &App) -> String {
-    let w = &app.calib;
+fn step_title(w: &CalibrateScreen) -> String {
     let next = |n: usize| {
         let i = n.min(POINTS - 1);
         let p = w.world_mm[i];
@@ -70,24 +62,25 @@ fn step_title(app: &App) -> String {
     }
 }
 
-fn draw_picture(frame: &mut Frame<'_>, app: &App, l: &CalibLayout) {
-    let w = &app.calib;
-    let cam = app
+fn draw_picture(frame: &mut Frame<'_>, w: &CalibrateScreen, dc: &DrawCtx<'_>, l: &CalibLayout) {
+    let cam = dc
+        .feeds
         .camera
         .as_ref()
         .map(|c| format!("{} {:.1} fps ", c.source, c.fps))
         .unwrap_or_default();
-    let block = panel(app, step_title(app), true).title_bottom(Span::styled(
+    let block = dc.panel(step_title(w), true).title_bottom(Span::styled(
         format!(
             " {cam}\u{2502} preview {:.1}/s ",
-            app.preview.as_ref().map_or(0.0, |p| p.rate_hz)
+            dc.feeds.preview.as_ref().map_or(0.0, |p| p.rate_hz)
         ),
-        app.theme.dim(),
+        dc.theme.dim(),
     ));
     frame.render_widget(block, l.picture_block);
-    picture::draw(frame, app, PaneId::Main, l.picture);
-    if !picture::overlays(app)
-        || app
+    picture::draw(frame, dc, PaneId::Main, l.picture);
+    if !picture::overlays(dc)
+        || dc
+            .feeds
             .preview
             .as_ref()
             .and_then(|s| s.pane(PaneId::Main, l.picture))
@@ -95,7 +88,7 @@ fn draw_picture(frame: &mut Frame<'_>, app: &App, l: &CalibLayout) {
     {
         return;
     }
-    let size = app.frame_size();
+    let size = dc.feeds.frame_size();
     let taken = if w.shows_depth() {
         &w.depth_px
     } else {
@@ -104,34 +97,34 @@ fn draw_picture(frame: &mut Frame<'_>, app: &App, l: &CalibLayout) {
     for (i, p) in taken.iter().enumerate() {
         if let Some((x, y)) = layout::px_to_cell(l.picture, *p, size) {
             let digit = char::from(b'1' + i as u8).to_string();
-            picture::overlay(frame, x, y, &digit, app.theme.good());
+            picture::overlay(frame, x, y, &digit, dc.theme.good());
         }
     }
     if w.has_crosshair() {
         if let Some((x, y)) = layout::px_to_cell(l.picture, w.crosshair, size) {
-            picture::overlay(frame, x, y, "+", app.theme.accent());
+            picture::overlay(frame, x, y, "+", dc.theme.accent());
         }
     }
 }
 
-fn draw_loupe(frame: &mut Frame<'_>, app: &App, l: &CalibLayout) {
-    let w = &app.calib;
+fn draw_loupe(frame: &mut Frame<'_>, w: &CalibrateScreen, dc: &DrawCtx<'_>, l: &CalibLayout) {
     let title = format!(
         " loupe ({:.0}, {:.0}) step {:.0} px ",
         w.crosshair[0],
         w.crosshair[1],
         w.step_px()
     );
-    frame.render_widget(panel(app, title, false), l.loupe_block);
-    picture::draw(frame, app, PaneId::Loupe, l.loupe);
-    if picture::overlays(app)
-        && app
+    frame.render_widget(dc.panel(title, false), l.loupe_block);
+    picture::draw(frame, dc, PaneId::Loupe, l.loupe);
+    if picture::overlays(dc)
+        && dc
+            .feeds
             .preview
             .as_ref()
             .and_then(|s| s.pane(PaneId::Loupe, l.loupe))
             .is_some()
     {
-        let cell = app.graphics.cell_px();
+        let cell = dc.feeds.graphics.cell_px();
         let across = layout::loupe_across_px(l.loupe, cell, true);
         let ow = u32::from(l.loupe.width) * cell.0;
         let oh = u32::from(l.loupe.height) * cell.1;
@@ -140,21 +133,20 @@ fn draw_loupe(frame: &mut Frame<'_>, app: &App, l: &CalibLayout) {
             l.loupe.x + (x.floor() as u32 / cell.0) as u16,
             l.loupe.y + (y.floor() as u32 / cell.1) as u16,
         );
-        picture::overlay(frame, cx, cy, "+", app.theme.accent());
+        picture::overlay(frame, cx, cy, "+", dc.theme.accent());
     }
 }
 
-fn kv<'a>(app: &App, k: &str, v: String, s: Style) -> Line<'a> {
+fn kv<'a>(dc: &DrawCtx<'_>, k: &str, v: String, s: Style) -> Line<'a> {
     Line::from(vec![
-        Span::styled(format!(" {k:<9}"), app.theme.text()),
+        Span::styled(format!(" {k:<9}"), dc.theme.text()),
         Span::styled(v, s),
     ])
 }
 
-fn draw_info(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let w = &app.calib;
-    let frame_now = app.camera.as_ref().and_then(|c| c.frame.clone());
+fn draw_info(frame: &mut Frame<'_>, area: Rect, w: &CalibrateScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
+    let frame_now = dc.feeds.camera.as_ref().and_then(|c| c.frame.clone());
     let mut lines = Vec::new();
     match w.step {
         CalibStep::Rgb => lines.push(Line::styled(
@@ -167,25 +159,25 @@ fn draw_info(frame: &mut Frame<'_>, area: Rect, app: &App) {
                 .as_ref()
                 .and_then(|f| surface_depth_raw(f, w.crosshair[0], w.crosshair[1], 4));
             lines.push(kv(
-                app,
+                dc,
                 "depth",
                 raw.map_or("no reading".into(), |r| format!("{r:.1} raw")),
                 if raw.is_some() { th.value() } else { th.warn() },
             ));
         }
         CalibStep::Check => {
-            let probe = match (&app.vision.calib, &frame_now) {
+            let probe = match (&dc.vision.calib, &frame_now) {
                 (Some(c), Some(f)) => world_under(c, f, w.crosshair),
                 _ => None,
             };
             match probe {
                 Some(p) => {
                     let [x, y, z] = p.world_mm;
-                    lines.push(kv(app, "world x", format!("{x:>7.1} mm"), th.accent()));
-                    lines.push(kv(app, "world y", format!("{y:>7.1} mm"), th.accent()));
-                    lines.push(kv(app, "world z", format!("{z:>7.1} mm"), th.accent()));
+                    lines.push(kv(dc, "world x", format!("{x:>7.1} mm"), th.accent()));
+                    lines.push(kv(dc, "world y", format!("{y:>7.1} mm"), th.accent()));
+                    lines.push(kv(dc, "world z", format!("{z:>7.1} mm"), th.accent()));
                     lines.push(kv(
-                        app,
+                        dc,
                         "depth",
                         format!("{:.1} raw", p.depth_raw),
                         th.value(),
@@ -219,14 +211,13 @@ fn draw_info(frame: &mut Frame<'_>, area: Rect, app: &App) {
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
-            .block(panel(app, " Calibrate ".into(), false)),
+            .block(dc.panel(" Calibrate ".into(), false)),
         area,
     );
 }
 
-fn draw_world(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let w = &app.calib;
+fn draw_world(frame: &mut Frame<'_>, area: Rect, w: &CalibrateScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
     let solved = w.solution.as_ref().and_then(|s| s.as_ref().ok());
     let used = solved.map(|c| c.use_extrinsics);
     let col = |m: ExtrinsicsMethod| {
@@ -263,13 +254,13 @@ fn draw_world(frame: &mut Frame<'_>, area: Rect, app: &App) {
     match &w.solution {
         Some(Ok(c)) => {
             lines.push(kv(
-                app,
+                dc,
                 "affine",
                 format!("RMS {:.2} mm", c.extrinsics.affine.rms_mm),
                 col(ExtrinsicsMethod::Affine),
             ));
             lines.push(kv(
-                app,
+                dc,
                 "pose",
                 format!(
                     "RMS {:.2} mm, {:.2} px",
@@ -278,7 +269,7 @@ fn draw_world(frame: &mut Frame<'_>, area: Rect, app: &App) {
                 col(ExtrinsicsMethod::Pnp),
             ));
             lines.push(kv(
-                app,
+                dc,
                 "register",
                 format!("RMS {:.2} px", c.registration.rms_px),
                 th.value(),
@@ -290,7 +281,7 @@ fn draw_world(frame: &mut Frame<'_>, area: Rect, app: &App) {
                         ExtrinsicsMethod::Affine => "the affine",
                         ExtrinsicsMethod::Pnp => "the pose",
                     },
-                    app.vision.camera_path().display()
+                    dc.vision.camera_path().display()
                 ),
                 th.text(),
             ));
@@ -305,7 +296,7 @@ fn draw_world(frame: &mut Frame<'_>, area: Rect, app: &App) {
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
-            .block(panel(app, " 3 World points and residuals ".into(), true)),
+            .block(dc.panel(" 3 World points and residuals ".into(), true)),
         area,
     );
 }

@@ -1,9 +1,12 @@
 //! The dashboard: live joint table, the FK pose, the jog panel and the event log.
 
+use super::DrawCtx;
 use super::status;
 use crate::arm::ArmTelemetry;
 use crate::kinematics::Joint;
-use crate::tui::app::{App, CartAxis, JogMode, LogLevel};
+use crate::tui::dashboard::DashboardScreen;
+use crate::tui::jog::{CartAxis, JogMode};
+use crate::tui::msg::LogLevel;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Style;
@@ -11,8 +14,8 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Borders, Cell, Paragraph, Row, Table, Wrap};
 
 /// Draws the dashboard into `area`.
-pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let estop = app.telemetry.as_ref().and_then(|t| t.estop.clone());
+pub fn draw(frame: &mut Frame<'_>, area: Rect, d: &DashboardScreen, dc: &DrawCtx<'_>) {
+    let estop = dc.feeds.telemetry.as_ref().and_then(|t| t.estop.clone());
     let banner_h = if estop.is_some() { 3 } else { 0 };
     let [title, banner, top, bottom, keys] = Layout::vertical([
         Constraint::Length(1),
@@ -22,9 +25,9 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
         Constraint::Length(1),
     ])
     .areas(area);
-    status::title_bar(frame, title, app, "dashboard");
+    status::title_bar(frame, title, dc, "dashboard");
     if let Some(reason) = estop {
-        draw_banner(frame, banner, app, &reason);
+        draw_banner(frame, banner, dc, &reason);
     }
     let wide = area.width >= 120;
     let [joints, pose] = if wide {
@@ -32,8 +35,8 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
     } else {
         Layout::horizontal([Constraint::Min(40), Constraint::Length(0)]).areas(top)
     };
-    draw_joints(frame, joints, app);
-    match (&app.sim, wide) {
+    draw_joints(frame, joints, d, dc);
+    match (&dc.feeds.sim, wide) {
         (Some(snap), true) => {
             // The board is square: two terminal columns per row keep it so.
             let map_w = (bottom.height * 2 + 2).min(bottom.width.saturating_sub(70));
@@ -45,21 +48,21 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
             .areas(bottom);
             let [jog, bus] =
                 Layout::vertical([Constraint::Length(9), Constraint::Min(0)]).areas(side);
-            draw_pose(frame, pose, app);
-            draw_jog(frame, jog, app);
-            draw_bus(frame, bus, app);
-            super::sim_map::draw(frame, map, app, snap);
-            draw_log(frame, log, app);
+            draw_pose(frame, pose, d, dc);
+            draw_jog(frame, jog, d, dc);
+            draw_bus(frame, bus, dc);
+            super::sim_map::draw(frame, map, dc, snap);
+            draw_log(frame, log, dc);
         }
         (None, true) => {
             let [side, log] =
                 Layout::horizontal([Constraint::Length(40), Constraint::Min(20)]).areas(bottom);
             let [jog, bus] =
                 Layout::vertical([Constraint::Length(9), Constraint::Min(0)]).areas(side);
-            draw_pose(frame, pose, app);
-            draw_jog(frame, jog, app);
-            draw_bus(frame, bus, app);
-            draw_log(frame, log, app);
+            draw_pose(frame, pose, d, dc);
+            draw_jog(frame, jog, d, dc);
+            draw_bus(frame, bus, dc);
+            draw_log(frame, log, dc);
         }
         (snap, false) => {
             let [pose, side, rest] = Layout::horizontal([
@@ -70,45 +73,45 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
             .areas(bottom);
             let [jog, bus] =
                 Layout::vertical([Constraint::Length(7), Constraint::Min(0)]).areas(side);
-            draw_pose(frame, pose, app);
-            draw_jog(frame, jog, app);
-            draw_bus(frame, bus, app);
+            draw_pose(frame, pose, d, dc);
+            draw_jog(frame, jog, d, dc);
+            draw_bus(frame, bus, dc);
             // On a small terminal the map takes the log's place (the jog panel still shows
             // the last message).
             match snap {
-                Some(snap) => super::sim_map::draw(frame, rest, app, snap),
-                None => draw_log(frame, rest, app),
+                Some(snap) => super::sim_map::draw(frame, rest, dc, snap),
+                None => draw_log(frame, rest, dc),
             }
         }
     }
-    status::key_line(frame, keys, app);
+    status::key_line(frame, keys, dc);
 }
 
-fn panel<'a>(app: &App, title: &'a str, focused: bool) -> Block<'a> {
+fn panel<'a>(dc: &DrawCtx<'_>, title: &'a str, focused: bool) -> Block<'a> {
     Block::default()
         .borders(Borders::ALL)
-        .border_style(app.theme.border(focused))
-        .title(Span::styled(format!(" {title} "), app.theme.title()))
+        .border_style(dc.theme.border(focused))
+        .title(Span::styled(format!(" {title} "), dc.theme.title()))
 }
 
-fn draw_banner(frame: &mut Frame<'_>, area: Rect, app: &App, reason: &str) {
+fn draw_banner(frame: &mut Frame<'_>, area: Rect, dc: &DrawCtx<'_>, reason: &str) {
     let text = vec![
         Line::from(Span::styled(
             "  E-STOP ENGAGED: the arm is holding still  ",
-            app.theme.estop_banner(),
+            dc.theme.estop_banner(),
         )),
         Line::from(Span::styled(
             format!("  {reason}  "),
-            app.theme.estop_banner(),
+            dc.theme.estop_banner(),
         )),
         Line::from(Span::styled(
             "  press c to clear  ",
-            app.theme.estop_banner(),
+            dc.theme.estop_banner(),
         )),
     ];
     frame.render_widget(
         Paragraph::new(text)
-            .style(app.theme.estop_banner())
+            .style(dc.theme.estop_banner())
             .alignment(ratatui::layout::Alignment::Center),
         area,
     );
@@ -118,16 +121,16 @@ fn deg(v: f64) -> String {
     format!("{:>7.1}", v.to_degrees())
 }
 
-fn joint_rows<'a>(app: &App, t: &'a ArmTelemetry) -> Vec<Row<'a>> {
-    let th = &app.theme;
-    let lim = &app.kinematics.limits;
+fn joint_rows<'a>(d: &DashboardScreen, dc: &DrawCtx<'_>, t: &'a ArmTelemetry) -> Vec<Row<'a>> {
+    let th = &dc.theme;
+    let lim = &dc.feeds.kinematics.limits;
     Joint::ALL
         .iter()
         .map(|&j| {
             let i = j.index();
             let r = &t.joints[i];
             let in_limits = lim.contains(j, r.position_rad);
-            let selected = app.mode == JogMode::Joint && app.joint == j;
+            let selected = d.mode == JogMode::Joint && d.joint == j;
             let name_style = if selected { th.selected() } else { th.text() };
             let fresh = |s: Style| if r.fresh { s } else { th.dim() };
             let load_pct = r.load_frac * 100.0;
@@ -153,7 +156,7 @@ fn joint_rows<'a>(app: &App, t: &'a ArmTelemetry) -> Vec<Row<'a>> {
                     ),
                     th.dim(),
                 )),
-                Cell::from(Span::styled(servo_name(app, j), th.text())),
+                Cell::from(Span::styled(servo_name(d, j), th.text())),
                 Cell::from(Span::styled(
                     format!("{:>6.1}", r.speed_rad_s.to_degrees()),
                     fresh(th.value()),
@@ -185,18 +188,18 @@ fn joint_rows<'a>(app: &App, t: &'a ArmTelemetry) -> Vec<Row<'a>> {
         .collect()
 }
 
-fn servo_name(app: &App, j: Joint) -> String {
-    app.servo_names.get(j.index()).cloned().unwrap_or_default()
+fn servo_name(d: &DashboardScreen, j: Joint) -> String {
+    d.servo_names.get(j.index()).cloned().unwrap_or_default()
 }
 
-fn draw_joints(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
+fn draw_joints(frame: &mut Frame<'_>, area: Rect, d: &DashboardScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
     let block = panel(
-        app,
+        dc,
         "Joints (deg, deg/s, % load, \u{b0}C)",
-        app.mode == JogMode::Joint,
+        d.mode == JogMode::Joint,
     );
-    let Some(t) = &app.telemetry else {
+    let Some(t) = &dc.feeds.telemetry else {
         frame.render_widget(
             Paragraph::new("waiting for telemetry\u{2026}").block(block),
             area,
@@ -228,24 +231,24 @@ fn draw_joints(frame: &mut Frame<'_>, area: Rect, app: &App) {
         Constraint::Length(6),
         Constraint::Min(5),
     ];
-    let table = Table::new(joint_rows(app, t), widths)
+    let table = Table::new(joint_rows(d, dc, t), widths)
         .header(header)
         .column_spacing(1)
         .block(block);
     frame.render_widget(table, area);
 }
 
-fn draw_pose(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let block = panel(app, "Tool pose (FK)", app.mode == JogMode::Cartesian);
-    let Some(t) = &app.telemetry else {
+fn draw_pose(frame: &mut Frame<'_>, area: Rect, d: &DashboardScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
+    let block = panel(dc, "Tool pose (FK)", d.mode == JogMode::Cartesian);
+    let Some(t) = &dc.feeds.telemetry else {
         frame.render_widget(block, area);
         return;
     };
     let p = &t.pose;
-    let g = app.kinematics.forward(&t.goal_rad);
+    let g = dc.feeds.kinematics.forward(&t.goal_rad);
     let axis_style = |a: CartAxis| {
-        if app.mode == JogMode::Cartesian && app.axis == a {
+        if d.mode == JogMode::Cartesian && d.axis == a {
             th.selected()
         } else {
             th.text()
@@ -303,25 +306,26 @@ fn draw_pose(frame: &mut Frame<'_>, area: Rect, app: &App) {
     frame.render_widget(Paragraph::new(lines).block(block), area);
 }
 
-fn draw_jog(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let (mode, what, step) = match app.mode {
+fn draw_jog(frame: &mut Frame<'_>, area: Rect, d: &DashboardScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
+    let (mode, what, step) = match d.mode {
         JogMode::Joint => (
             "joint",
-            app.joint.name().to_string(),
-            format!("{:.1}\u{b0}", app.joint_step_deg()),
+            d.joint.name().to_string(),
+            format!("{:.1}\u{b0}", d.joint_step_deg()),
         ),
         JogMode::Cartesian => (
             "Cartesian",
-            app.axis.name().to_string(),
-            if app.axis == CartAxis::Pitch {
-                format!("{:.1}\u{b0}", app.joint_step_deg())
+            d.axis.name().to_string(),
+            if d.axis == CartAxis::Pitch {
+                format!("{:.1}\u{b0}", d.joint_step_deg())
             } else {
-                format!("{:.0} mm", app.cartesian_step_mm())
+                format!("{:.0} mm", d.cartesian_step_mm())
             },
         ),
     };
-    let speed = app
+    let speed = dc
+        .feeds
         .telemetry
         .as_ref()
         .map_or(0.0, |t| t.speed_scale * 100.0);
@@ -337,27 +341,27 @@ fn draw_jog(frame: &mut Frame<'_>, area: Rect, app: &App) {
         kv("step", step, th.value()),
         kv("speed", format!("{speed:.0} % of no-load"), th.value()),
     ];
-    if let Some((level, text)) = &app.message {
+    if let Some((level, text)) = &dc.message {
         lines.push(Line::default());
         lines.push(Line::from(Span::styled(format!(" {text}"), th.log(*level))));
     }
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
-            .block(panel(app, "Jog", true)),
+            .block(panel(dc, "Jog", true)),
         area,
     );
 }
 
-fn draw_bus(frame: &mut Frame<'_>, area: Rect, app: &App) {
+fn draw_bus(frame: &mut Frame<'_>, area: Rect, dc: &DrawCtx<'_>) {
     if area.height < 3 {
         return;
     }
-    let th = &app.theme;
-    let Some(link) = app.telemetry.as_ref().and_then(|t| t.link) else {
+    let th = &dc.theme;
+    let Some(link) = dc.feeds.telemetry.as_ref().and_then(|t| t.link) else {
         frame.render_widget(
             Paragraph::new(Span::styled(" no bus (direct simulation)", th.dim()))
-                .block(panel(app, "Bus", false)),
+                .block(panel(dc, "Bus", false)),
             area,
         );
         return;
@@ -394,13 +398,13 @@ fn draw_bus(frame: &mut Frame<'_>, area: Rect, app: &App) {
             count(link.reconnects),
         ),
     ];
-    frame.render_widget(Paragraph::new(lines).block(panel(app, "Bus", false)), area);
+    frame.render_widget(Paragraph::new(lines).block(panel(dc, "Bus", false)), area);
 }
 
-fn draw_log(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
+fn draw_log(frame: &mut Frame<'_>, area: Rect, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
     let rows = area.height.saturating_sub(2) as usize;
-    let lines: Vec<Line> = app
+    let lines: Vec<Line> = dc
         .log
         .iter()
         .rev()
@@ -418,5 +422,5 @@ fn draw_log(frame: &mut Frame<'_>, area: Rect, app: &App) {
             ])
         })
         .collect();
-    frame.render_widget(Paragraph::new(lines).block(panel(app, "Log", false)), area);
+    frame.render_widget(Paragraph::new(lines).block(panel(dc, "Log", false)), area);
 }

@@ -1,6 +1,6 @@
 //! The `?` overlay: every key of the screen, from the same table the key map uses.
 
-use crate::tui::app::App;
+use super::DrawCtx;
 use crate::tui::screen::Screen;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Flex, Layout, Rect};
@@ -11,13 +11,13 @@ use ratatui::widgets::{Block, Borders, Clear, Paragraph};
 const COLUMN_W: usize = 48;
 
 /// Draws the help overlay centred on `area`.
-pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let keys: Vec<(String, &str)> = super::status::bindings(app)
+pub fn draw(frame: &mut Frame<'_>, area: Rect, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
+    let keys: Vec<(String, &str)> = super::status::bindings(dc)
         .into_iter()
         .map(|b| (format!(" {:>9} ", b.keys), b.what))
         .collect();
-    let notes = notes(app);
+    let notes = notes(dc);
     // One column of keys when everything fits; two side by side when it would not (the
     // teach screen has many keys), on a terminal wide enough for them.
     let one_col_h = keys.len() + notes.len() + 4;
@@ -70,7 +70,7 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
                 .borders(Borders::ALL)
                 .border_style(th.border(true))
                 .title(Span::styled(
-                    format!(" Keys: {} ", app.screen.title()),
+                    format!(" Keys: {} ", dc.screen.title()),
                     th.title(),
                 )),
         ),
@@ -79,8 +79,8 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
 }
 
 /// What the screen's keys do beyond their names.
-fn notes(app: &App) -> Vec<&'static str> {
-    let mut n = match app.screen {
+fn notes(dc: &DrawCtx<'_>) -> Vec<&'static str> {
+    let mut n = match dc.screen {
         Screen::Dashboard => vec![
             "Space stops the arm at once; c releases it where it stands.",
             "q stops the arm, then leaves.",
@@ -117,7 +117,7 @@ fn notes(app: &App) -> Vec<&'static str> {
             "The tasks see only the camera's detections and the servos.",
         ],
     };
-    if app.screen == Screen::Tasks && app.sim.is_some() {
+    if dc.screen == Screen::Tasks && dc.feeds.sim.is_some() {
         n.extend([
             "On the simulator a task runs on the board as laid out when that",
             "task's layout is on it and no run has used it (1-5 or R on the",
@@ -125,7 +125,7 @@ fn notes(app: &App) -> Vec<&'static str> {
             "R puts the board back as it started. The report is the referee's.",
         ]);
     }
-    if app.screen == Screen::Dashboard && app.sim.is_some() {
+    if dc.screen == Screen::Dashboard && dc.feeds.sim.is_some() {
         n.extend([
             "1-5 lay out that task's blocks with a new seed, 6 the teach holes;",
             "R puts the layout back. The map is simulator truth: the arm",

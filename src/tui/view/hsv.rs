@@ -2,9 +2,9 @@
 //! with the colours, the six bounds, the HSV value under the crosshair (paper Fig. 2) and the
 //! blob count.
 
+use super::DrawCtx;
 use super::{picture, status};
-use crate::tui::app::App;
-use crate::tui::hsv_tune::{BOUND_NAMES, BOUND_STEPS, bound_value};
+use crate::tui::hsv_tune::{BOUND_NAMES, BOUND_STEPS, HsvScreen, bound_value};
 use crate::tui::layout;
 use crate::tui::preview::PaneId;
 use crate::vision::BlockColour;
@@ -12,28 +12,20 @@ use crate::vision::tune::range_contains;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
-
-fn panel<'a>(app: &App, title: String, focused: bool) -> Block<'a> {
-    Block::default()
-        .borders(Borders::ALL)
-        .border_style(app.theme.border(focused))
-        .title(Span::styled(title, app.theme.title()))
-}
+use ratatui::widgets::{Paragraph, Wrap};
 
 /// Draws the screen.
-pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
+pub fn draw(frame: &mut Frame<'_>, area: Rect, t: &HsvScreen, dc: &DrawCtx<'_>) {
     let c = layout::chrome(area);
-    status::title_bar(frame, c.title, app, "HSV tuning");
-    let size = app.frame_size();
-    let l = layout::hsv(c.body, app.picture_px(), app.graphics.cell_px());
-    let t = &app.hsv;
-    let rate = app.preview.as_ref().map_or(0.0, |p| p.rate_hz);
+    status::title_bar(frame, c.title, dc, "HSV tuning");
+    let size = dc.feeds.frame_size();
+    let l = layout::hsv(c.body, dc.feeds.picture_px(), dc.feeds.graphics.cell_px());
+    let rate = dc.feeds.preview.as_ref().map_or(0.0, |p| p.rate_hz);
     frame.render_widget(
-        panel(app, format!(" Frame \u{2502} preview {rate:.1}/s "), false),
+        dc.panel(format!(" Frame \u{2502} preview {rate:.1}/s "), false),
         l.frame_block,
     );
-    let mask_title = match app.preview.as_ref().and_then(|p| p.mask.as_ref()) {
+    let mask_title = match dc.feeds.preview.as_ref().and_then(|p| p.mask.as_ref()) {
         Some(Ok(m)) => format!(
             " {} mask \u{2502} {} blobs \u{2502} {}/{} px ",
             t.colour, m.blobs, m.kept_px, m.raw_px
@@ -41,27 +33,27 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
         Some(Err(e)) => format!(" {} mask: {e} ", t.colour),
         None => format!(" {} mask ", t.colour),
     };
-    frame.render_widget(panel(app, mask_title, true), l.mask_block);
-    picture::draw(frame, app, PaneId::Main, l.frame);
-    picture::draw(frame, app, PaneId::Side, l.mask);
-    if picture::overlays(app) {
+    frame.render_widget(dc.panel(mask_title, true), l.mask_block);
+    picture::draw(frame, dc, PaneId::Main, l.frame);
+    picture::draw(frame, dc, PaneId::Side, l.mask);
+    if picture::overlays(dc) {
         for (id, cells) in [(PaneId::Main, l.frame), (PaneId::Side, l.mask)] {
-            let shown = app
+            let shown = dc
+                .feeds
                 .preview
                 .as_ref()
                 .is_some_and(|s| s.pane(id, cells).is_some());
             if let (true, Some((x, y))) = (shown, layout::px_to_cell(cells, t.crosshair, size)) {
-                picture::overlay(frame, x, y, "+", app.theme.accent());
+                picture::overlay(frame, x, y, "+", dc.theme.accent());
             }
         }
     }
-    draw_panel(frame, l.panel, app);
-    status::key_line(frame, c.keys, app);
+    draw_panel(frame, l.panel, t, dc);
+    status::key_line(frame, c.keys, dc);
 }
 
-fn draw_panel(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let t = &app.hsv;
+fn draw_panel(frame: &mut Frame<'_>, area: Rect, t: &HsvScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
     let mut colours = vec![Span::styled(" colour ", th.text())];
     for c in BlockColour::ALL {
         let style = if c == t.colour {
@@ -72,7 +64,7 @@ fn draw_panel(frame: &mut Frame<'_>, area: Rect, app: &App) {
         colours.push(Span::styled(c.name(), style));
         colours.push(Span::raw(" "));
     }
-    let ranges = app
+    let ranges = dc
         .vision
         .colors
         .as_ref()
@@ -84,7 +76,7 @@ fn draw_panel(frame: &mut Frame<'_>, area: Rect, app: &App) {
         ));
     }
     let mut lines = vec![Line::from(colours)];
-    match app.hsv_range() {
+    match t.range_in(dc.vision) {
         Some(r) => {
             let mut spans = vec![Span::styled(" bounds ", th.text())];
             for (b, name) in BOUND_NAMES.iter().enumerate() {
@@ -104,7 +96,7 @@ fn draw_panel(frame: &mut Frame<'_>, area: Rect, app: &App) {
                 th.dim(),
             ));
             lines.push(Line::from(spans));
-            let under = app.hsv_under_crosshair();
+            let under = t.under_crosshair(dc.feeds);
             lines.push(Line::from(match under {
                 Some(hsv) => {
                     let inside = range_contains(r, hsv);
@@ -133,7 +125,7 @@ fn draw_panel(frame: &mut Frame<'_>, area: Rect, app: &App) {
         None => lines.push(Line::styled(
             format!(
                 " {}",
-                app.vision
+                dc.vision
                     .colors_error
                     .as_ref()
                     .map_or_else(|| "no thresholds".into(), ToString::to_string)
@@ -141,11 +133,11 @@ fn draw_panel(frame: &mut Frame<'_>, area: Rect, app: &App) {
             th.bad(),
         )),
     }
-    if app.vision.colors_unsaved() {
+    if dc.vision.colors_unsaved() {
         lines.push(Line::styled(
             format!(
                 " unsaved changes: Enter saves {}",
-                app.vision.colors_path().display()
+                dc.vision.colors_path().display()
             ),
             th.warn(),
         ));
@@ -156,8 +148,7 @@ fn draw_panel(frame: &mut Frame<'_>, area: Rect, app: &App) {
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
-            .block(panel(
-                app,
+            .block(dc.panel(
                 " HSV thresholds (OpenCV: H 0-179, S and V 0-255) ".into(),
                 true,
             )),

@@ -1,22 +1,24 @@
 //! The log screen: every log line kept, with its time and level, scrollable, filtered by
 //! level.
 
+use super::DrawCtx;
 use super::status;
-use crate::tui::app::{App, LogLevel};
 use crate::tui::layout;
+use crate::tui::log_screen::LogScreen;
+use crate::tui::msg::LogLevel;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Rect};
 use ratatui::text::Span;
 use ratatui::widgets::{Block, Borders, Cell, Row, Table};
 
 /// Draws the screen.
-pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
+pub fn draw(frame: &mut Frame<'_>, area: Rect, v: &LogScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
     let c = layout::chrome(area);
-    status::title_bar(frame, c.title, app, "log");
-    let lines = app.shown_log();
+    status::title_bar(frame, c.title, dc, "log");
+    let lines = v.shown(dc.log);
     let rows_fit = c.body.height.saturating_sub(3) as usize;
-    let end = lines.len().saturating_sub(app.log_view.back);
+    let end = lines.len().saturating_sub(v.back);
     let start = end.saturating_sub(rows_fit);
     let rows: Vec<Row> = lines[start..end]
         .iter()
@@ -29,20 +31,20 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
             .style(th.log(l.level))
         })
         .collect();
-    let levels = match app.log_view.min_level {
+    let levels = match v.min_level {
         LogLevel::Info => "all levels",
         LogLevel::Warn => "warnings and errors",
         LogLevel::Error => "errors only",
     };
-    let place = if app.log_view.back == 0 {
+    let place = if v.back == 0 {
         "following".to_string()
     } else {
-        format!("{} lines back", app.log_view.back)
+        format!("{} lines back", v.back)
     };
     let title = format!(
         " Log \u{2502} {levels} \u{2502} {} of {} lines \u{2502} {place} ",
         lines.len(),
-        app.log.len()
+        dc.log.len()
     );
     let table = Table::new(
         rows,
@@ -61,5 +63,5 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
             .title(Span::styled(title, th.title())),
     );
     frame.render_widget(table, c.body);
-    status::key_line(frame, c.keys, app);
+    status::key_line(frame, c.keys, dc);
 }

@@ -1,7 +1,9 @@
-//! Drawing. Every function here reads `&App` and draws; nothing here changes state.
+//! Drawing. Each screen's view draws that screen's state with the console around it (a
+//! [`DrawCtx`]: theme, feeds, perception settings, log, keys); nothing here changes state.
 
 mod calibrate;
 mod dashboard;
+mod draw_ctx;
 mod help;
 mod hsv;
 mod log;
@@ -13,6 +15,8 @@ mod tasks;
 mod teach;
 mod vision;
 
+pub use draw_ctx::DrawCtx;
+
 use super::app::App;
 use super::screen::Screen;
 use ratatui::Frame;
@@ -20,19 +24,20 @@ use ratatui::layout::{Constraint, Layout};
 
 /// Draws the whole console.
 pub fn draw(frame: &mut Frame<'_>, app: &App) {
+    let dc = DrawCtx::of(app);
     let area = frame.area();
     let [tabs, rest] = Layout::vertical([Constraint::Length(1), Constraint::Min(0)]).areas(area);
-    status::tabs(frame, tabs, app);
-    match app.screen {
-        Screen::Dashboard => dashboard::draw(frame, rest, app),
-        Screen::Calibrate => calibrate::draw(frame, area, app),
-        Screen::Vision => vision::draw(frame, area, app),
-        Screen::Hsv => hsv::draw(frame, area, app),
-        Screen::Log => log::draw(frame, area, app),
-        Screen::Teach => teach::draw(frame, area, app),
-        Screen::Tasks => tasks::draw(frame, area, app),
+    status::tabs(frame, tabs, &dc);
+    match app.screen() {
+        Screen::Dashboard => dashboard::draw(frame, rest, app.dashboard(), &dc),
+        Screen::Calibrate => calibrate::draw(frame, area, app.calibrate(), &dc),
+        Screen::Vision => vision::draw(frame, area, app.vision_screen(), &dc),
+        Screen::Hsv => hsv::draw(frame, area, app.hsv(), &dc),
+        Screen::Log => log::draw(frame, area, app.log_screen(), &dc),
+        Screen::Teach => teach::draw(frame, area, app.teach(), app.dashboard(), &dc),
+        Screen::Tasks => tasks::draw(frame, area, app.tasks(), app.sim_board(), &dc),
     }
-    if app.help {
-        help::draw(frame, area, app);
+    if app.help_shown() {
+        help::draw(frame, area, &dc);
     }
 }

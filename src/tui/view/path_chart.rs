@@ -4,9 +4,10 @@
 //! tip where each setpoint put it, and the executed line is where the joints read put it.
 //! The waypoints are marked in the top view (the selected one stands out).
 
-use crate::tui::app::App;
+use super::DrawCtx;
 use crate::tui::graphics::GraphicsMode;
-use crate::tui::teach_replay::thin;
+use crate::tui::replay_view::thin;
+use crate::tui::teach::TeachScreen;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Style;
@@ -25,9 +26,9 @@ struct Lines {
     planned: bool,
 }
 
-fn lines(app: &App) -> Lines {
-    let tips = app.waypoint_tips();
-    let sel = app.teach.selected;
+fn lines(t: &TeachScreen, dc: &DrawCtx<'_>) -> Lines {
+    let tips = t.waypoint_tips(&dc.feeds.kinematics);
+    let sel = t.selected;
     let waypoints = tips
         .iter()
         .enumerate()
@@ -38,7 +39,7 @@ fn lines(app: &App) -> Lines {
         .get(sel)
         .map(|p| vec![(p[0], p[1])])
         .unwrap_or_default();
-    match app.teach.replay.as_ref().filter(|r| !r.points.is_empty()) {
+    match t.replay.as_ref().filter(|r| !r.points.is_empty()) {
         Some(r) => {
             let (taught_xy, executed_xy) = r.top_view();
             let (taught_tz, executed_tz) = r.height();
@@ -53,7 +54,9 @@ fn lines(app: &App) -> Lines {
             }
         }
         None => {
-            let plan = app.planned_tip_path().unwrap_or_default();
+            let plan = t
+                .planned_tip_path(dc.feeds.telemetry.as_ref(), &dc.feeds.kinematics)
+                .unwrap_or_default();
             Lines {
                 taught_xy: thin(&plan, |(_, p)| (p[0], p[1])),
                 taught_tz: thin(&plan, |(t, p)| (*t, p[2])),
@@ -116,10 +119,10 @@ fn non_empty(sets: Vec<Option<Dataset<'_>>>) -> Vec<Dataset<'_>> {
 }
 
 /// Draws both plots into `area`, the top view above the height over time.
-pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let l = lines(app);
-    let ascii = app.graphics.mode == GraphicsMode::Ascii;
+pub fn draw(frame: &mut Frame<'_>, area: Rect, t: &TeachScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
+    let l = lines(t, dc);
+    let ascii = dc.feeds.graphics.mode == GraphicsMode::Ascii;
     let (line_taught, line_exec, mark, mark_sel) = if ascii {
         (
             Marker::Custom('.'),

@@ -6,8 +6,8 @@
 //! Block colours are the blocks' physical colours, the same in every theme (a red block is
 //! red); everything else is styled by the theme.
 
+use super::DrawCtx;
 use crate::sim::{BlockColour, SimSnapshot};
-use crate::tui::app::App;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
@@ -55,8 +55,8 @@ fn footprint_points(snap: &SimSnapshot, i: usize) -> Vec<(f64, f64)> {
 }
 
 /// The title line: task, seed, collisions.
-fn title(app: &App, snap: &SimSnapshot) -> TextLine<'static> {
-    let th = &app.theme;
+fn title(dc: &DrawCtx<'_>, snap: &SimSnapshot) -> TextLine<'static> {
+    let th = &dc.theme;
     let task = match (snap.task, snap.seed) {
         (Some(t), Some(s)) => format!("{t} #{s}"),
         (Some(t), None) => t.to_string(),
@@ -75,8 +75,8 @@ fn title(app: &App, snap: &SimSnapshot) -> TextLine<'static> {
 }
 
 /// Draws the map into `area`.
-pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App, snap: &SimSnapshot) {
-    let th = &app.theme;
+pub fn draw(frame: &mut Frame<'_>, area: Rect, dc: &DrawCtx<'_>, snap: &SimSnapshot) {
+    let th = &dc.theme;
     let (hw, hd) = (snap.board_width_mm / 2.0, snap.board_depth_mm / 2.0);
     let board = fg(th.border(true), Color::Gray);
     let dim = fg(th.dim(), Color::DarkGray);
@@ -94,7 +94,7 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App, snap: &SimSnapshot) {
             Block::default()
                 .borders(Borders::ALL)
                 .border_style(th.border(false))
-                .title(title(app, snap))
+                .title(title(dc, snap))
                 // The simulator's keys, here too: the status line may be too narrow for them.
                 .title_bottom(TextLine::from(vec![
                     Span::styled(" 1-5", th.key()),

@@ -1,6 +1,6 @@
 //! The tab line, the title bar and the key-help status line shared by every screen.
 
-use crate::tui::app::App;
+use super::DrawCtx;
 use crate::tui::keymap;
 use crate::tui::keys::Binding;
 use crate::tui::screen::Screen;
@@ -11,11 +11,11 @@ use ratatui::widgets::Paragraph;
 
 /// The top line: every screen with its key, the one shown highlighted; an E-stop warning on
 /// screens other than the dashboard (which has its banner).
-pub fn tabs(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
+pub fn tabs(frame: &mut Frame<'_>, area: Rect, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
     let mut spans = Vec::new();
     for s in Screen::ALL {
-        let style = if s == app.screen {
+        let style = if s == dc.screen {
             th.selected()
         } else {
             th.status()
@@ -25,8 +25,12 @@ pub fn tabs(frame: &mut Frame<'_>, area: Rect, app: &App) {
     }
     let tabs_w: usize = spans.iter().map(|s| s.content.chars().count()).sum();
     frame.render_widget(Paragraph::new(Line::from(spans)).style(th.status()), area);
-    let estop = app.telemetry.as_ref().is_some_and(|t| t.estop.is_some());
-    if estop && app.screen != Screen::Dashboard {
+    let estop = dc
+        .feeds
+        .telemetry
+        .as_ref()
+        .is_some_and(|t| t.estop.is_some());
+    if estop && dc.screen != Screen::Dashboard {
         // The long banner where it leaves the tabs readable, a short one otherwise.
         let long = " E-STOP ENGAGED (c on the dashboard clears it) ";
         let banner = if tabs_w + long.chars().count() <= area.width as usize {
@@ -42,14 +46,14 @@ pub fn tabs(frame: &mut Frame<'_>, area: Rect, app: &App) {
 }
 
 /// The top line: program, arm source, control rate, torque, speed, time.
-pub fn title_bar(frame: &mut Frame<'_>, area: Rect, app: &App, screen: &str) {
-    let th = &app.theme;
+pub fn title_bar(frame: &mut Frame<'_>, area: Rect, dc: &DrawCtx<'_>, screen: &str) {
+    let th = &dc.theme;
     let mut spans = vec![
         Span::styled(" armlab ", th.title()),
         Span::styled(format!("\u{2502} {screen} "), th.text()),
-        Span::styled(format!("\u{2502} {} ", app.source), th.text()),
+        Span::styled(format!("\u{2502} {} ", dc.source), th.text()),
     ];
-    match &app.telemetry {
+    match &dc.feeds.telemetry {
         Some(t) => {
             spans.push(Span::styled(
                 format!("\u{2502} control {:.0} Hz ", t.control_hz),
@@ -85,20 +89,22 @@ pub fn title_bar(frame: &mut Frame<'_>, area: Rect, app: &App, screen: &str) {
 }
 
 /// Every key row the screen shown offers: its own, then the shared ones.
-pub fn bindings(app: &App) -> Vec<&'static Binding> {
-    app.screen_tables()
-        .into_iter()
+pub fn bindings(dc: &DrawCtx<'_>) -> Vec<&'static Binding> {
+    dc.keys
+        .iter()
+        .copied()
         .chain(std::iter::once(keymap::GLOBAL))
         .flat_map(|t| t.iter())
         .collect()
 }
 
 /// The bottom line: the keys of the current screen, then the shared ones.
-pub fn key_line(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let own: Vec<&Binding> = app
-        .screen_tables()
-        .into_iter()
+pub fn key_line(frame: &mut Frame<'_>, area: Rect, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
+    let own: Vec<&Binding> = dc
+        .keys
+        .iter()
+        .copied()
         .flat_map(|t| t.iter())
         .filter(|b| b.in_status)
         .collect();

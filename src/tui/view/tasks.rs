@@ -3,41 +3,41 @@
 //! transition with its reason, and the final report: the referee's on the simulator, the
 //! run's own counts on a real arm.
 
+use super::DrawCtx;
 use super::status;
 use crate::autonomy::State;
 use crate::sim::TaskId;
-use crate::tui::app::App;
 use crate::tui::layout;
-use crate::tui::tasks::{TaskRunView, paper_time_s};
+use crate::tui::sim_board::SimBoard;
+use crate::tui::tasks::{TaskRunView, TasksScreen, paper_time_s};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Style;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
+use ratatui::widgets::{Paragraph, Wrap};
 
 /// Joint speed above which the arm counts as moving, rad/s (about 2 deg/s).
 const MOVING_RAD_S: f64 = 0.035;
 
-fn panel<'a>(app: &App, title: String, focused: bool) -> Block<'a> {
-    Block::default()
-        .borders(Borders::ALL)
-        .border_style(app.theme.border(focused))
-        .title(Span::styled(title, app.theme.title()))
-}
-
 /// Draws the screen.
-pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
+pub fn draw(
+    frame: &mut Frame<'_>,
+    area: Rect,
+    t: &TasksScreen,
+    layouts: &SimBoard,
+    dc: &DrawCtx<'_>,
+) {
     let c = layout::chrome(area);
-    status::title_bar(frame, c.title, app, "tasks");
+    status::title_bar(frame, c.title, dc, "tasks");
     let side_w = if c.body.width >= 110 { 54 } else { 40 };
     let [side, right] =
         Layout::horizontal([Constraint::Length(side_w), Constraint::Min(20)]).areas(c.body);
-    let list_h = if app.sim.is_some() { 9 } else { 8 };
+    let list_h = if dc.feeds.sim.is_some() { 9 } else { 8 };
     let [list, run] =
         Layout::vertical([Constraint::Length(list_h), Constraint::Min(6)]).areas(side);
-    draw_list(frame, list, app);
-    draw_run(frame, run, app);
-    let ended = app.tasks.run.as_ref().is_some_and(|r| !r.running());
+    draw_list(frame, list, t, layouts, dc);
+    draw_run(frame, run, t, dc);
+    let ended = t.run.as_ref().is_some_and(|r| !r.running());
     let report_h = if ended {
         (right.height * 3 / 5).max(8)
     } else {
@@ -45,11 +45,11 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
     };
     let [log, report] =
         Layout::vertical([Constraint::Min(4), Constraint::Length(report_h)]).areas(right);
-    draw_transitions(frame, log, app);
+    draw_transitions(frame, log, t, dc);
     if ended {
-        draw_report(frame, report, app);
+        draw_report(frame, report, t, dc);
     }
-    status::key_line(frame, c.keys, app);
+    status::key_line(frame, c.keys, dc);
 }
 
 /// The title without its "Task N: " (the number is the key beside it).
@@ -59,18 +59,24 @@ fn short_title(task: TaskId) -> &'static str {
         .map_or(task.title(), |(_, t)| t)
 }
 
-fn state_style(app: &App, s: Option<State>) -> Style {
+fn state_style(dc: &DrawCtx<'_>, s: Option<State>) -> Style {
     match s {
-        Some(State::Done) => app.theme.good(),
-        Some(State::Aborted) => app.theme.warn(),
-        Some(State::Faulted) => app.theme.bad(),
-        _ => app.theme.accent(),
+        Some(State::Done) => dc.theme.good(),
+        Some(State::Aborted) => dc.theme.warn(),
+        Some(State::Faulted) => dc.theme.bad(),
+        _ => dc.theme.accent(),
     }
 }
 
-fn draw_list(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let current = app.tasks.run.as_ref().map(|r| r.task);
+fn draw_list(
+    frame: &mut Frame<'_>,
+    area: Rect,
+    t: &TasksScreen,
+    layouts: &SimBoard,
+    dc: &DrawCtx<'_>,
+) {
+    let th = &dc.theme;
+    let current = t.run.as_ref().map(|r| r.task);
     let mut lines = Vec::new();
     for task in TaskId::ALL {
         let Some(n) = task.number() else {
@@ -91,13 +97,13 @@ fn draw_list(frame: &mut Frame<'_>, area: Rect, app: &App) {
             ),
         ]));
     }
-    if let Some(snap) = &app.sim {
+    if let Some(snap) = &dc.feeds.sim {
         let board = match (snap.task, snap.seed) {
             (Some(t), Some(s)) => format!("{}, seed {s}", short_title(t)),
             (Some(t), None) => short_title(t).to_string(),
             _ => "no task layout".to_string(),
         };
-        let how = if app.tasks.board_fresh {
+        let how = if layouts.fresh {
             "as laid out"
         } else {
             "used: a start lays out anew"
@@ -114,7 +120,7 @@ fn draw_list(frame: &mut Frame<'_>, area: Rect, app: &App) {
         ));
     }
     frame.render_widget(
-        Paragraph::new(lines).block(panel(app, " Tasks ".into(), false)),
+        Paragraph::new(lines).block(dc.panel(" Tasks ".into(), false)),
         area,
     );
 }
@@ -133,25 +139,25 @@ pub(super) fn progress_bar(done: usize, total: usize, width: usize) -> String {
     )
 }
 
-fn draw_run(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
+fn draw_run(frame: &mut Frame<'_>, area: Rect, ts: &TasksScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
     // A narrow panel (an 80-column terminal) gets shorter lines.
     let narrow = area.width < 50;
     let mut lines = Vec::new();
-    let title = match &app.tasks.run {
+    let title = match &ts.run {
         None => {
             lines.push(Line::styled(" no run yet: 1-5 starts a task", th.dim()));
             " Run ".to_string()
         }
         Some(r) => {
-            run_lines(app, r, narrow, &mut lines);
+            run_lines(dc, r, narrow, &mut lines);
             format!(" Run \u{2502} {} ", r.task.title())
         }
     };
-    if let Some(t) = &app.telemetry {
+    if let Some(t) = &dc.feeds.telemetry {
         // The servos' own flag and speeds, or how far the joints went since the last
         // reading (a streamed path moves in steps the speed registers do not catch).
-        let moving = app.motion_rad_s > MOVING_RAD_S
+        let moving = dc.feeds.motion_rad_s > MOVING_RAD_S
             || t.joints
                 .iter()
                 .any(|j| j.moving || j.speed_rad_s.abs() > MOVING_RAD_S);
@@ -171,19 +177,19 @@ fn draw_run(frame: &mut Frame<'_>, area: Rect, app: &App) {
         joints.push(Span::styled(" deg", th.dim()));
         lines.push(Line::from(joints));
     }
-    if let Some((level, text)) = &app.tasks.note {
+    if let Some((level, text)) = &ts.note {
         lines.push(Line::styled(format!(" {text}"), th.log(*level)));
     }
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
-            .block(panel(app, title, true)),
+            .block(dc.panel(title, true)),
         area,
     );
 }
 
-fn run_lines(app: &App, r: &TaskRunView, narrow: bool, lines: &mut Vec<Line<'static>>) {
-    let th = &app.theme;
+fn run_lines(dc: &DrawCtx<'_>, r: &TaskRunView, narrow: bool, lines: &mut Vec<Line<'static>>) {
+    let th = &dc.theme;
     let state = r
         .status
         .as_ref()
@@ -191,7 +197,7 @@ fn run_lines(app: &App, r: &TaskRunView, narrow: bool, lines: &mut Vec<Line<'sta
         .or(r.transitions.last().map(|t| t.to));
     lines.push(Line::from(vec![
         Span::styled(" state    ", th.text()),
-        Span::styled(r.state_name().to_string(), state_style(app, state)),
+        Span::styled(r.state_name().to_string(), state_style(dc, state)),
     ]));
     if let Some(s) = &r.status {
         if let Some(d) = s.doing.as_ref().filter(|_| r.running()) {
@@ -248,9 +254,9 @@ fn run_lines(app: &App, r: &TaskRunView, narrow: bool, lines: &mut Vec<Line<'sta
     }
 }
 
-fn draw_transitions(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let Some(r) = &app.tasks.run else {
+fn draw_transitions(frame: &mut Frame<'_>, area: Rect, t: &TasksScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
+    let Some(r) = &t.run else {
         frame.render_widget(
             Paragraph::new(vec![
                 Line::styled(
@@ -263,13 +269,13 @@ fn draw_transitions(frame: &mut Frame<'_>, area: Rect, app: &App) {
                 ),
             ])
             .wrap(Wrap { trim: false })
-            .block(panel(app, " State machine ".into(), false)),
+            .block(dc.panel(" State machine ".into(), false)),
             area,
         );
         return;
     };
     let rows = area.height.saturating_sub(2) as usize;
-    let end = r.transitions.len().saturating_sub(app.tasks.back);
+    let end = r.transitions.len().saturating_sub(t.back);
     let start = end.saturating_sub(rows);
     let lines: Vec<Line> = r.transitions[start..end]
         .iter()
@@ -278,19 +284,18 @@ fn draw_transitions(frame: &mut Frame<'_>, area: Rect, app: &App) {
                 Span::styled(format!("{:>7.2} s ", t.time_s - r.requested_s), th.dim()),
                 Span::styled(format!("{} ", t.from), th.text()),
                 Span::styled("\u{2192} ", th.dim()),
-                Span::styled(format!("{}", t.to), state_style(app, Some(t.to))),
+                Span::styled(format!("{}", t.to), state_style(dc, Some(t.to))),
                 Span::styled(format!(": {}", t.reason), th.text()),
             ])
         })
         .collect();
-    let place = if app.tasks.back == 0 {
+    let place = if t.back == 0 {
         "following".to_string()
     } else {
-        format!("{} back", app.tasks.back)
+        format!("{} back", t.back)
     };
     frame.render_widget(
-        Paragraph::new(lines).block(panel(
-            app,
+        Paragraph::new(lines).block(dc.panel(
             format!(
                 " State machine \u{2502} {} transition{} \u{2502} {place} ",
                 r.transitions.len(),
@@ -302,9 +307,9 @@ fn draw_transitions(frame: &mut Frame<'_>, area: Rect, app: &App) {
     );
 }
 
-fn draw_report(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let Some(r) = &app.tasks.run else {
+fn draw_report(frame: &mut Frame<'_>, area: Rect, t: &TasksScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
+    let Some(r) = &t.run else {
         return;
     };
     let mut lines = Vec::new();
@@ -366,7 +371,7 @@ fn draw_report(frame: &mut Frame<'_>, area: Rect, app: &App) {
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
-            .block(panel(app, title, true)),
+            .block(dc.panel(title, true)),
         area,
     );
 }

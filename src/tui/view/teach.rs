@@ -2,28 +2,30 @@
 //! selected one, the replay's settings and state, and the plots of the taught against the
 //! executed tip; the name prompt over them when saving or loading.
 
+use super::DrawCtx;
 use super::{path_chart, status};
 use crate::autonomy::teach::GripState;
 use crate::kinematics::Joint;
-use crate::tui::app::{App, CartAxis, JogMode};
+use crate::tui::dashboard::DashboardScreen;
+use crate::tui::jog::{CartAxis, JogMode};
 use crate::tui::layout;
-use crate::tui::teach::{PromptKind, speed_name};
+use crate::tui::teach::{TeachScreen, speed_name};
+use crate::tui::teach_prompt::PromptKind;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Flex, Layout, Rect};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Borders, Clear, Paragraph, Wrap};
-
-fn panel<'a>(app: &App, title: String, focused: bool) -> Block<'a> {
-    Block::default()
-        .borders(Borders::ALL)
-        .border_style(app.theme.border(focused))
-        .title(Span::styled(title, app.theme.title()))
-}
+use ratatui::widgets::{Clear, Paragraph, Wrap};
 
 /// Draws the screen.
-pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
+pub fn draw(
+    frame: &mut Frame<'_>,
+    area: Rect,
+    t: &TeachScreen,
+    d: &DashboardScreen,
+    dc: &DrawCtx<'_>,
+) {
     let c = layout::chrome(area);
-    status::title_bar(frame, c.title, app, "teach and repeat");
+    status::title_bar(frame, c.title, dc, "teach and repeat");
     let side_w = if c.body.width >= 110 { 50 } else { 40 };
     let [side, plots] =
         Layout::horizontal([Constraint::Length(side_w), Constraint::Min(20)]).areas(c.body);
@@ -34,20 +36,20 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
         Constraint::Length(7),
     ])
     .areas(side);
-    draw_arm(frame, arm, app);
-    draw_path(frame, path, app);
-    draw_replay(frame, replay, app);
-    path_chart::draw(frame, plots, app);
-    if app.teach.prompt.is_some() {
-        draw_prompt(frame, c.body, app);
+    draw_arm(frame, arm, d, dc);
+    draw_path(frame, path, t, dc);
+    draw_replay(frame, replay, t, dc);
+    path_chart::draw(frame, plots, t, dc);
+    if t.prompt.is_some() {
+        draw_prompt(frame, c.body, t, dc);
     }
-    status::key_line(frame, c.keys, app);
+    status::key_line(frame, c.keys, dc);
 }
 
-fn draw_arm(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
+fn draw_arm(frame: &mut Frame<'_>, area: Rect, d: &DashboardScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
     let mut lines = Vec::new();
-    match &app.telemetry {
+    match &dc.feeds.telemetry {
         Some(t) => {
             lines.push(Line::from(if t.torque_on {
                 vec![
@@ -65,7 +67,7 @@ fn draw_arm(frame: &mut Frame<'_>, area: Rect, app: &App) {
             let mut names = vec![Span::raw(" ")];
             let mut values = vec![Span::raw(" ")];
             for j in Joint::ALL {
-                let picked = app.mode == JogMode::Joint && j == app.joint;
+                let picked = d.mode == JogMode::Joint && j == d.joint;
                 let name: String = j.to_string().chars().take(5).collect();
                 names.push(Span::styled(
                     format!("{name:>6}"),
@@ -86,7 +88,7 @@ fn draw_arm(frame: &mut Frame<'_>, area: Rect, app: &App) {
                 (CartAxis::Z, p.z_mm, " mm"),
                 (CartAxis::Pitch, p.pitch_rad.to_degrees(), " deg"),
             ] {
-                let style = if app.mode == JogMode::Cartesian && axis == app.axis {
+                let style = if d.mode == JogMode::Cartesian && axis == d.axis {
                     th.selected()
                 } else {
                     th.value()
@@ -97,19 +99,19 @@ fn draw_arm(frame: &mut Frame<'_>, area: Rect, app: &App) {
                 tip.push(Span::styled(format!("{v:.d$}{unit}"), style));
             }
             lines.push(Line::from(tip));
-            let step = match app.mode {
+            let step = match d.mode {
                 JogMode::Joint => format!(
                     " jog {} by {:.1} deg (m: Cartesian)",
-                    app.joint,
-                    app.joint_step_deg()
+                    d.joint,
+                    d.joint_step_deg()
                 ),
                 JogMode::Cartesian => format!(
                     " jog {} by {} (m: joints)",
-                    app.axis.name(),
-                    if app.axis == CartAxis::Pitch {
-                        format!("{:.1} deg", app.joint_step_deg())
+                    d.axis.name(),
+                    if d.axis == CartAxis::Pitch {
+                        format!("{:.1} deg", d.joint_step_deg())
                     } else {
-                        format!("{:.0} mm", app.cartesian_step_mm())
+                        format!("{:.0} mm", d.cartesian_step_mm())
                     }
                 ),
             };
@@ -117,20 +119,19 @@ fn draw_arm(frame: &mut Frame<'_>, area: Rect, app: &App) {
         }
         None => lines.push(Line::styled(" waiting for the arm\u{2026}", th.warn())),
     }
-    if let Some((level, text)) = &app.message {
+    if let Some((level, text)) = &dc.message {
         lines.push(Line::styled(format!(" {text}"), th.log(*level)));
     }
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
-            .block(panel(app, " Arm ".into(), false)),
+            .block(dc.panel(" Arm ".into(), false)),
         area,
     );
 }
 
-fn draw_path(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let t = &app.teach;
+fn draw_path(frame: &mut Frame<'_>, area: Rect, t: &TeachScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
     let n = t.path.waypoints.len();
     let title = format!(
         " Path {} \u{2502} {n} waypoint{}{} ",
@@ -210,21 +211,21 @@ fn draw_path(frame: &mut Frame<'_>, area: Rect, app: &App) {
             ("K/J", "move"),
         ]
     };
-    lines.push(hints(app, edit));
+    lines.push(hints(dc, edit));
     if let Some((level, text)) = &t.note {
         lines.push(Line::styled(format!(" {text}"), th.log(*level)));
     }
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
-            .block(panel(app, title, true)),
+            .block(dc.panel(title, true)),
         area,
     );
 }
 
 /// A line of keys and what they do, styled as the status line's.
-fn hints(app: &App, keys: &[(&str, &str)]) -> Line<'static> {
-    let th = &app.theme;
+fn hints(dc: &DrawCtx<'_>, keys: &[(&str, &str)]) -> Line<'static> {
+    let th = &dc.theme;
     let mut spans = Vec::new();
     for (k, what) in keys {
         spans.push(Span::styled(format!(" {k}"), th.key()));
@@ -233,9 +234,8 @@ fn hints(app: &App, keys: &[(&str, &str)]) -> Line<'static> {
     Line::from(spans)
 }
 
-fn draw_replay(frame: &mut Frame<'_>, area: Rect, app: &App) {
-    let th = &app.theme;
-    let t = &app.teach;
+fn draw_replay(frame: &mut Frame<'_>, area: Rect, t: &TeachScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
     let mut lines = vec![Line::from(vec![
         Span::styled(" next ", th.text()),
         Span::styled(speed_name(t.speed), th.value()),
@@ -323,14 +323,14 @@ fn draw_replay(frame: &mut Frame<'_>, area: Rect, app: &App) {
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
-            .block(panel(app, " Replay ".into(), false)),
+            .block(dc.panel(" Replay ".into(), false)),
         area,
     );
 }
 
-fn draw_prompt(frame: &mut Frame<'_>, body: Rect, app: &App) {
-    let th = &app.theme;
-    let Some(p) = &app.teach.prompt else {
+fn draw_prompt(frame: &mut Frame<'_>, body: Rect, t: &TeachScreen, dc: &DrawCtx<'_>) {
+    let th = &dc.theme;
+    let Some(p) = &t.prompt else {
         return;
     };
     let (title, verb) = match p.kind {
@@ -345,7 +345,7 @@ fn draw_prompt(frame: &mut Frame<'_>, body: Rect, app: &App) {
         Line::styled(
             format!(
                 " Enter {verb} {}/{}.toml, Esc cancels",
-                app.paths_dir().display(),
+                t.paths_dir().display(),
                 if p.text.is_empty() { "NAME" } else { &p.text }
             ),
             th.dim(),
@@ -389,7 +389,7 @@ fn draw_prompt(frame: &mut Frame<'_>, body: Rect, app: &App) {
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
-            .block(panel(app, title.into(), true)),
+            .block(dc.panel(title.into(), true)),
         popup,
     );
 }

@@ -1,60 +1,53 @@
 //! The vision screen: the live frame with each detected block outlined in the colour it was
 //! detected as (paper Fig. 3), and the table of blocks with their world positions.
 
+use super::DrawCtx;
 use super::{picture, status};
-use crate::tui::app::App;
 use crate::tui::layout;
 use crate::tui::preview::{Detected, PaneId, PreviewError};
+use crate::tui::vision_screen::VisionScreen;
 use crate::vision::FoundBy;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Rect};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Borders, Cell, Paragraph, Row, Table, Wrap};
-
-fn panel<'a>(app: &App, title: String) -> Block<'a> {
-    Block::default()
-        .borders(Borders::ALL)
-        .border_style(app.theme.border(false))
-        .title(Span::styled(title, app.theme.title()))
-}
+use ratatui::widgets::{Cell, Paragraph, Row, Table, Wrap};
 
 /// Draws the screen.
-pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
+pub fn draw(frame: &mut Frame<'_>, area: Rect, v: &VisionScreen, dc: &DrawCtx<'_>) {
     let c = layout::chrome(area);
-    status::title_bar(frame, c.title, app, "vision");
-    let size = app.frame_size();
-    let l = layout::vision(c.body, app.picture_px(), app.graphics.cell_px());
-    let cam = app
+    status::title_bar(frame, c.title, dc, "vision");
+    let size = dc.feeds.frame_size();
+    let l = layout::vision(c.body, dc.feeds.picture_px(), dc.feeds.graphics.cell_px());
+    let cam = dc
+        .feeds
         .camera
         .as_ref()
         .map(|c| format!(" {} {:.1} fps ", c.source, c.fps))
         .unwrap_or_default();
-    let paused = if app.vision_view.paused {
-        " PAUSED \u{2502}"
-    } else {
-        ""
-    };
+    let paused = if v.paused { " PAUSED \u{2502}" } else { "" };
     let title = format!(
         " Camera{paused} preview {:.1}/s ",
-        app.preview.as_ref().map_or(0.0, |p| p.rate_hz)
+        dc.feeds.preview.as_ref().map_or(0.0, |p| p.rate_hz)
     );
     frame.render_widget(
-        panel(app, title).title_bottom(Span::styled(cam, app.theme.dim())),
+        dc.panel(title, false)
+            .title_bottom(Span::styled(cam, dc.theme.dim())),
         l.picture_block,
     );
-    picture::draw(frame, app, PaneId::Main, l.picture);
-    let detected = app.preview.as_ref().and_then(|p| p.detected.clone());
-    let shown = app
+    picture::draw(frame, dc, PaneId::Main, l.picture);
+    let detected = dc.feeds.preview.as_ref().and_then(|p| p.detected.clone());
+    let shown = dc
+        .feeds
         .preview
         .as_ref()
         .is_some_and(|s| s.pane(PaneId::Main, l.picture).is_some());
-    if let (true, true, Some(Ok(d))) = (picture::overlays(app), shown, &detected) {
+    if let (true, true, Some(Ok(d))) = (picture::overlays(dc), shown, &detected) {
         for (i, b) in d.blocks.iter().enumerate() {
             if let Some((x, y)) = layout::px_to_cell(l.picture, b.pixel, size) {
-                let style = if i == app.vision_view.selected {
-                    app.theme.selected()
+                let style = if i == v.selected {
+                    dc.theme.selected()
                 } else {
-                    app.theme.header()
+                    dc.theme.header()
                 };
                 let letter = b.color.name()[..1].to_string();
                 let letter = if b.color == crate::vision::BlockColour::Black {
@@ -66,17 +59,18 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, app: &App) {
             }
         }
     }
-    draw_table(frame, l.table, app, detected.as_ref());
-    status::key_line(frame, c.keys, app);
+    draw_table(frame, l.table, v, dc, detected.as_ref());
+    status::key_line(frame, c.keys, dc);
 }
 
 fn draw_table(
     frame: &mut Frame<'_>,
     area: Rect,
-    app: &App,
+    v: &VisionScreen,
+    dc: &DrawCtx<'_>,
     detected: Option<&Result<Detected, PreviewError>>,
 ) {
-    let th = &app.theme;
+    let th = &dc.theme;
     let wide = area.width >= 60;
     let (title, rows, why) = match detected {
         Some(Ok(d)) => (
@@ -89,7 +83,7 @@ fn draw_table(
                 .iter()
                 .enumerate()
                 .map(|(i, b)| {
-                    let style = if i == app.vision_view.selected {
+                    let style = if i == v.selected {
                         th.selected()
                     } else {
                         th.value()
@@ -119,14 +113,14 @@ fn draw_table(
         ),
         Some(Err(e)) => (" Blocks ".to_string(), Vec::new(), Some(e.to_string())),
         None => {
-            let why = match (&app.vision.calib_error, &app.vision.colors_error) {
+            let why = match (&dc.vision.calib_error, &dc.vision.colors_error) {
                 (Some(e), _) | (None, Some(e)) => e.to_string(),
-                (None, None) => picture::no_picture_reason(app),
+                (None, None) => picture::no_picture_reason(dc),
             };
             (" Blocks ".to_string(), Vec::new(), Some(why))
         }
     };
-    let block = panel(app, title);
+    let block = dc.panel(title, false);
     if let Some(why) = why {
         frame.render_widget(
             Paragraph::new(Line::styled(format!(" {why}"), th.warn()))
