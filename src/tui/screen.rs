@@ -3,9 +3,10 @@
 //! camera renders or reads only while such a screen is shown).
 //!
 //! Adding a screen: a variant here with its key and title, its key table in `keymap.rs`
-//! (plus a line in `App::key_tables`), its state and update in its own file, and its view in
-//! `view/`. The tab line, the status line, the help overlay and `Tab` cycling follow from
-//! these tables.
+//! (plus a line in `App::screen_tables`), a type in its own file that owns the screen's state
+//! and updates it from an action and a `Ctx` into an `Outcome` (a line in `App::act`
+//! dispatches to it), and its view in `view/` drawing that state with a `DrawCtx`. The tab
+//! line, the status line, the help overlay and `Tab` cycling follow from these tables.
 
 /// One screen of the console.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -30,13 +30,63 @@ impl VisionScreen {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tui::preview::{Detected, PreviewSet, PreviewSpec, PreviewStyle};
     use crate::tui::test_feeds::{feeds, keys};
+    use crate::vision::{BlockColour, Detection, FoundBy};
+    use std::sync::Arc;
+
+    fn block(color: BlockColour) -> Detection {
+        Detection {
+            color,
+            pixel: [100.0, 100.0],
+            world_mm: [0.0, 150.0, 38.0],
+            yaw_rad: 0.0,
+            level: 1,
+            confidence: 0.9,
+            found_by: FoundBy::DepthAndColor,
+            contour: Vec::new(),
+        }
+    }
+
+    fn two_blocks() -> Arc<PreviewSet> {
+        let spec = PreviewSpec {
+            panes: Vec::new(),
+            detect: None,
+            mask: None,
+            style: PreviewStyle {
+                crosshair: [255, 0, 255],
+                mark: [0, 255, 0],
+                no_depth: [90, 0, 0],
+            },
+        };
+        Arc::new(PreviewSet {
+            spec: Arc::new(spec),
+            frame_seq: 1,
+            panes: Vec::new(),
+            detected: Some(Ok(Detected {
+                blocks: vec![block(BlockColour::Red), block(BlockColour::Blue)],
+                ms: 1.0,
+            })),
+            mask: None,
+            work_ms: 0.0,
+            rate_hz: 0.0,
+        })
+    }
 
     #[test]
-    fn without_detections_the_selection_stays_on_the_first_row() {
-        let f = feeds(None);
+    fn the_selection_stays_within_the_blocks_detected() {
+        let none = feeds(None);
         let mut v = VisionScreen::default();
-        v.update(VisionAction::SelectNext, &keys(&f));
+        v.update(VisionAction::SelectNext, &keys(&none));
+        assert_eq!(v.selected, 0, "no detections: the first row");
+        let mut f = feeds(None);
+        f.preview = Some(two_blocks());
+        for _ in 0..3 {
+            v.update(VisionAction::SelectNext, &keys(&f));
+        }
+        assert_eq!(v.selected, 1, "the last of two blocks");
+        v.update(VisionAction::SelectPrev, &keys(&f));
+        v.update(VisionAction::SelectPrev, &keys(&f));
         assert_eq!(v.selected, 0);
         v.update(VisionAction::TogglePause, &keys(&f));
         assert!(v.paused);
