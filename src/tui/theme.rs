@@ -290,8 +290,8 @@ impl Theme {
         self.styles.alarm
     }
     /// A log line of the given level.
-    pub fn log(&self, level: crate::tui::app::LogLevel) -> Style {
-        use crate::tui::app::LogLevel;
+    pub fn log(&self, level: crate::tui::msg::LogLevel) -> Style {
+        use crate::tui::msg::LogLevel;
         match level {
             LogLevel::Info => self.styles.log_info,
             LogLevel::Warn => self.styles.log_warn,
