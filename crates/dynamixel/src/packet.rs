@@ -380,3 +380,6 @@ impl StatusPacket {
         }
     }
 }
+
+#[cfg(test)]
+mod from_raw_tests;
