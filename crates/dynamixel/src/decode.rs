@@ -5,9 +5,7 @@
 
 use super::Protocol;
 use super::checksum::{checksum_v1, crc16};
-use super::packet::{
-    BROADCAST_ID, Instruction, InstructionPacket, MAX_BODY_LEN, STATUS_V2, StatusPacket, unstuff,
-};
+use super::packet::{MAX_BODY_LEN, STATUS_V2, StatusPacket, unstuff};
 
 /// A packet found on the line: header and integrity checked, stuffing removed.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -224,10 +222,6 @@ pub enum PacketError {
     },
 }
 
-fn u16le(p: &[u8], i: usize) -> u16 {
-    u16::from_le_bytes([p[i], p[i + 1]])
-}
-
 impl StatusPacket {
     /// Reads a raw packet as a status packet.
     pub fn from_raw(raw: RawPacket) -> Result<Self, PacketError> {
@@ -257,148 +251,5 @@ impl StatusPacket {
                 })
             }
         }
-    }
-}
-
-impl InstructionPacket {
-    /// Reads a raw packet as an instruction (what a servo does with what it hears).
-    pub fn from_raw(raw: RawPacket) -> Result<Self, PacketError> {
-        let p = &raw.params;
-        let bad = |instruction, expected| PacketError::BadParams {
-            instruction,
-            expected,
-            got: p.len(),
-        };
-        let v2 = raw.protocol == Protocol::V2;
-        let instruction = match (raw.code, v2) {
-            (0x01, _) => Instruction::Ping,
-            (0x02, false) => {
-                if p.len() != 2 {
-                    return Err(bad("read", "address and length, 2 bytes"));
-                }
-                Instruction::Read {
-                    address: u16::from(p[0]),
-                    len: u16::from(p[1]),
-                }
-            }
-            (0x02, true) => {
-                if p.len() != 4 {
-                    return Err(bad("read", "address and length, 4 bytes"));
-                }
-                Instruction::Read {
-                    address: u16le(p, 0),
-                    len: u16le(p, 2),
-                }
-            }
-            (0x03 | 0x04, _) => {
-                let a = if v2 { 2 } else { 1 };
-                if p.len() <= a {
-                    return Err(bad("write", "an address and at least one data byte"));
-                }
-                let address = if v2 { u16le(p, 0) } else { u16::from(p[0]) };
-                let data = p[a..].to_vec();
-                if raw.code == 0x03 {
-                    Instruction::Write { address, data }
-                } else {
-                    Instruction::RegWrite { address, data }
-                }
-            }
-            (0x05, _) => Instruction::Action,
-            (0x06, _) => Instruction::FactoryReset {
-                option: p.first().copied().filter(|_| v2),
-            },
-            (0x08, true) => Instruction::Reboot,
-            (0x10, true) => Instruction::Clear { params: p.clone() },
-            (0x82, true) => {
-                if p.len() < 5 {
-                    return Err(bad("sync read", "address, length and at least one ID"));
-                }
-                Instruction::SyncRead {
-                    address: u16le(p, 0),
-                    len: u16le(p, 2),
-                    ids: p[4..].to_vec(),
-                }
-            }
-            (0x83, _) => {
-                let (address, len, rest) = if v2 {
-                    if p.len() < 4 {
-                        return Err(bad("sync write", "address and length"));
-                    }
-                    (u16le(p, 0), u16le(p, 2), &p[4..])
-                } else {
-                    if p.len() < 2 {
-                        return Err(bad("sync write", "address and length"));
-                    }
-                    (u16::from(p[0]), u16::from(p[1]), &p[2..])
-                };
-                let stride = usize::from(len) + 1;
-                if len == 0 || rest.is_empty() || rest.len() % stride != 0 {
-                    return Err(bad("sync write", "whole (ID, data) entries"));
-                }
-                Instruction::SyncWrite {
-                    address,
-                    len,
-                    entries: rest
-                        .chunks(stride)
-                        .map(|c| (c[0], c[1..].to_vec()))
-                        .collect(),
-                }
-            }
-            (0x92, false) => {
-                if p.len() < 4 || p[0] != 0 || (p.len() - 1) % 3 != 0 {
-                    return Err(bad("bulk read", "0x00 then (length, ID, address) triples"));
-                }
-                Instruction::BulkRead {
-                    entries: p[1..]
-                        .chunks(3)
-                        .map(|c| (c[1], u16::from(c[2]), u16::from(c[0])))
-                        .collect(),
-                }
-            }
-            (0x92, true) => {
-                if p.is_empty() || p.len() % 5 != 0 {
-                    return Err(bad("bulk read", "(ID, address, length) entries of 5 bytes"));
-                }
-                Instruction::BulkRead {
-                    entries: p
-                        .chunks(5)
-                        .map(|c| (c[0], u16le(c, 1), u16le(c, 3)))
-                        .collect(),
-                }
-            }
-            (0x93, true) => {
-                let mut entries = Vec::new();
-                let mut rest = &p[..];
-                while !rest.is_empty() {
-                    if rest.len() < 5 {
-                        return Err(bad("bulk write", "(ID, address, length, data) entries"));
-                    }
-                    let n = usize::from(u16le(rest, 3));
-                    if rest.len() < 5 + n {
-                        return Err(bad("bulk write", "data as long as each entry says"));
-                    }
-                    entries.push((rest[0], u16le(rest, 1), rest[5..5 + n].to_vec()));
-                    rest = &rest[5 + n..];
-                }
-                Instruction::BulkWrite { entries }
-            }
-            (code, _) => {
-                return Err(PacketError::UnknownInstruction {
-                    protocol: raw.protocol,
-                    code,
-                });
-            }
-        };
-        Ok(InstructionPacket {
-            protocol: raw.protocol,
-            id: raw.id,
-            instruction,
-        })
-    }
-
-    /// Whether servos stay silent for this packet (broadcast, except 2.0's broadcast ping
-    /// and the multi-servo reads, whose listed servos answer).
-    pub fn is_broadcast(&self) -> bool {
-        self.id == BROADCAST_ID
     }
 }

@@ -2,6 +2,8 @@
 //! status packets a servo answers with, encoded to and decoded from bytes. One codec serves
 //! the driver and the simulated servos.
 
+mod parse;
+
 use super::Protocol;
 use super::checksum::{checksum_v1, crc16};
 
@@ -363,6 +365,12 @@ impl InstructionPacket {
             Protocol::V1 => frame_v1(self.id, code, &params_v1(&self.instruction)?),
             Protocol::V2 => frame_v2(self.id, code, &params_v2(&self.instruction)?),
         }
+    }
+
+    /// Whether servos stay silent for this packet (broadcast, except 2.0's broadcast ping
+    /// and the multi-servo reads, whose listed servos answer).
+    pub fn is_broadcast(&self) -> bool {
+        self.id == BROADCAST_ID
     }
 }
 

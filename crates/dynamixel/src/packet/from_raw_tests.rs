@@ -21,7 +21,7 @@ fn parse(protocol: Protocol, code: u8, params: &[u8]) -> Result<Instruction, Pac
     })
 }
 
-/// A `BadParams` for `instruction`, whatever the expectation's wording.
+/// The `BadParams` error `from_raw` gives for `instruction`.
 fn bad(instruction: &'static str, expected: &'static str, got: usize) -> PacketError {
     PacketError::BadParams {
         instruction,
