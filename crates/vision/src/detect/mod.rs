@@ -24,10 +24,12 @@ mod height;
 mod morph;
 mod outline;
 mod pieces;
+mod prepare;
 mod shift_match;
 
-use height::DEPTH_STEP;
+use prepare::{CameraMaps, DepthGrid, GridCells, ImageSize, WorldFactors};
 
+use super::VisionError;
 use super::affine::Affine2;
 use super::board::BoardRegion;
 use super::calibration::{CameraCalibration, Parallax};
@@ -35,9 +37,7 @@ use super::colors::{BlockColour, ColorsConfig};
 use super::depth::DepthLut;
 use super::extrinsics::Affine3;
 use super::frame::Frame;
-use super::{CvContext, VisionError};
-use opencv::core::{Mat, Point, Rect, Size};
-use opencv::imgproc;
+use opencv::core::{Mat, Rect};
 use serde::Serialize;
 
 /// How a block was found.
@@ -93,7 +93,7 @@ pub struct Detector {
     pub(crate) board_px: usize,
     /// Per depth grid cell, whether it sees the board (at board height).
     pub(crate) board_cells: Vec<bool>,
-    /// Size of the depth grid (every [`DEPTH_STEP`]-th ROI pixel in each direction).
+    /// Size of the depth grid (every [`height::DEPTH_STEP`]-th ROI pixel in each direction).
     pub(crate) grid_w: usize,
     pub(crate) grid_h: usize,
     pub(crate) to_world: Affine3,
@@ -126,126 +126,29 @@ impl Detector {
         width: u32,
         height: u32,
     ) -> Result<Detector, VisionError> {
-        let d = &colors.detector;
-        let max_h = f64::from(d.max_level) * d.block_size_mm + d.block_size_mm;
-        let roi = region
-            .pixel_roi(calib, width, height, max_h)
-            .ok_or_else(|| VisionError::BadImage {
-                what: "calibration",
-                expected: format!("a board that projects into the {width}x{height} image"),
-                got: "a board outside the image: the calibration does not fit this camera".into(),
-            })?;
+        let size = ImageSize { width, height };
+        let roi = prepare::board_roi(calib, colors, region, size)?;
         let k = calib.intrinsics;
-        // Depth is worked on a grid of every DEPTH_STEP-th pixel: the Kinect's depth is
-        // blurrier than that, and a quarter of the pixels is a quarter of the time.
-        let step = DEPTH_STEP as i32;
-        let grid_w = ((roi.width + step - 1) / step) as usize;
-        let grid_h = ((roi.height + step - 1) / step) as usize;
-        let grid_u = |i: usize| f64::from(roi.x) + (i * DEPTH_STEP) as f64;
-        let grid_v = |j: usize| f64::from(roi.y) + (j * DEPTH_STEP) as f64;
-        let ray_x = (0..grid_w).map(|i| k.ray(grid_u(i), 0.0)[0]).collect();
-        let ray_y = (0..grid_h).map(|j| k.ray(0.0, grid_v(j))[1]).collect();
-        let square = |n: u8| {
-            let n = i32::from(n.max(1));
-            imgproc::get_structuring_element(
-                imgproc::MORPH_RECT,
-                Size::new(n, n),
-                Point::new(-1, -1),
-            )
-            .doing("making a morphology kernel")
+        let grid = DepthGrid::over(roi);
+        let maps = CameraMaps {
+            intrinsics: k,
+            to_world: calib.camera_to_world(),
+            to_depth: prepare::rgb_to_depth(calib)?,
+            size,
         };
-        // The base disc in grid cells.
-        let base = region.base;
-        let base_px = if base.radius_mm > 0.0 {
-            calib
-                .world_to_pixel([base.centre_mm[0], base.centre_mm[1], 0.0])
-                .zip(calib.world_to_pixel([
-                    base.centre_mm[0] + base.radius_mm,
-                    base.centre_mm[1],
-                    0.0,
-                ]))
-                .map(|(c, e)| {
-                    let g = DEPTH_STEP as f64;
-                    (
-                        [(c[0] - f64::from(roi.x)) / g, (c[1] - f64::from(roi.y)) / g],
-                        (e[0] - c[0]).hypot(e[1] - c[1]) / g,
-                    )
-                })
-        } else {
-            None
-        };
-        let to_rgb = calib.registration.depth_to_rgb;
-        let to_depth = to_rgb.inverse().ok_or_else(|| VisionError::BadImage {
-            what: "calibration",
-            expected: "an invertible depth-to-RGB registration".into(),
-            got: format!("{:?}", to_rgb.m),
-        })?;
-        let to_world = calib.camera_to_world();
-        let mut depth_index = Vec::with_capacity(grid_w * grid_h);
-        let mut board_px = 0usize;
-        let mut board_cells = Vec::with_capacity(grid_w * grid_h);
-        for j in 0..grid_h {
-            for i in 0..grid_w {
-                let (u, v) = (grid_u(i), grid_v(j));
-                let p = to_depth.apply([u, v]);
-                let (du, dv) = (p[0].round(), p[1].round());
-                let inside =
-                    du >= 0.0 && dv >= 0.0 && du < f64::from(width) && dv < f64::from(height);
-                depth_index.push(if inside {
-                    (dv as u32) * width + du as u32
-                } else {
-                    u32::MAX
-                });
-                // Does this cell see the board? Where its ray meets the board plane (world z
-                // is linear in the camera depth along a ray).
-                let d0 = to_world.apply(k.pixel_to_camera(u, v, 0.0));
-                let d1 = to_world.apply(k.pixel_to_camera(u, v, 1000.0));
-                let dz = d1[2] - d0[2];
-                let mut on_board = false;
-                if dz.abs() > 1e-12 {
-                    let t = -d0[2] / dz;
-                    let (x, y) = (d0[0] + t * (d1[0] - d0[0]), d0[1] + t * (d1[1] - d0[1]));
-                    on_board = x.abs() <= region.half_x_mm && y.abs() <= region.half_y_mm;
-                }
-                board_px += usize::from(on_board);
-                board_cells.push(on_board);
-            }
-        }
-        let mut px_index = Vec::with_capacity((roi.width * roi.height) as usize);
-        for v in roi.y..roi.y + roi.height {
-            for u in roi.x..roi.x + roi.width {
-                let p = to_depth.apply([f64::from(u), f64::from(v)]);
-                let (du, dv) = (p[0].round(), p[1].round());
-                let inside =
-                    du >= 0.0 && dv >= 0.0 && du < f64::from(width) && dv < f64::from(height);
-                px_index.push(if inside {
-                    (dv as u32) * width + du as u32
-                } else {
-                    u32::MAX
-                });
-            }
-        }
-        let m = to_world.m;
-        let px_col = [0, 1, 2].map(|r| {
-            (roi.x..roi.x + roi.width)
-                .map(|u| (m[r][0] * k.ray(f64::from(u), 0.0)[0]) as f32)
-                .collect()
-        });
-        let px_row = [0, 1, 2].map(|r| {
-            (roi.y..roi.y + roi.height)
-                .map(|v| (m[r][1] * k.ray(0.0, f64::from(v))[1] + m[r][2]) as f32)
-                .collect()
-        });
+        let cells = GridCells::map(&grid, &maps, region);
+        let world = WorldFactors::over(roi, &maps);
+        let d = &colors.detector;
         Ok(Detector {
-            px_index,
-            px_col,
-            px_row,
-            grid_w,
-            grid_h,
-            board_px,
-            board_cells,
+            px_index: prepare::roi_depth_index(roi, &maps),
+            px_col: world.col,
+            px_row: world.row,
+            grid_w: grid.w,
+            grid_h: grid.h,
+            board_px: cells.board_px,
+            board_cells: cells.board_cells,
             color_lut: color_pass::build_color_lut(colors)?,
-            depth_index,
+            depth_index: cells.depth_index,
             calib: calib.clone(),
             colors: colors.clone(),
             region: region.clone(),
@@ -253,14 +156,14 @@ impl Detector {
             height,
             roi,
             lut: DepthLut::new(),
-            to_world,
-            ray_x,
-            ray_y,
+            to_world: maps.to_world,
+            ray_x: grid.ray_x(&k),
+            ray_y: grid.ray_y(&k),
             focal_px: 0.5 * (k.fx + k.fy),
-            erode_kernel: square(d.erode_px)?,
-            close_kernel: square(d.close_px)?,
-            base_px,
-            to_depth,
+            erode_kernel: prepare::square_kernel(d.erode_px)?,
+            close_kernel: prepare::square_kernel(d.close_px)?,
+            base_px: prepare::base_disc_cells(calib, region, roi),
+            to_depth: maps.to_depth,
             parallax: calib.registration.parallax,
         })
     }
@@ -361,13 +264,11 @@ impl Detector {
     /// when the surface there is at camera depth `z_mm` (board-level map shifted back by
     /// the parallax); `u32::MAX` outside the depth image.
     pub(crate) fn depth_index_at(&self, u: f64, v: f64, shift: [f64; 2]) -> u32 {
-        let p = self.to_depth.apply([u - shift[0], v - shift[1]]);
-        let (du, dv) = (p[0].round(), p[1].round());
-        if du >= 0.0 && dv >= 0.0 && du < f64::from(self.width) && dv < f64::from(self.height) {
-            (dv as u32) * self.width + du as u32
-        } else {
-            u32::MAX
-        }
+        let size = ImageSize {
+            width: self.width,
+            height: self.height,
+        };
+        prepare::depth_pixel_index(&self.to_depth, size, u - shift[0], v - shift[1])
     }
 
     /// How far (pixels) a depth face may sit from its colour: the configured slack for
