@@ -2,12 +2,11 @@
 //! where depth has no reading are added; the size and board-region filters decide.
 
 use super::color_pass::ColorBlob;
+use super::face_blocks::face_candidates;
 use super::faces::Face;
-use super::geometry::{Candidate, Shape, edge_yaw, finish, shape_of};
+use super::geometry::{Candidate, Shape, edge_yaw, finish};
 use super::height::HeightMap;
-use super::morph;
-use super::outline::{FaceMasks, color_outline};
-use super::{Detection, Detector, FoundBy, shift_px};
+use super::{Detection, Detector, FoundBy};
 use crate::calibration::Parallax;
 use crate::colors::BlockColour;
 use crate::frame::Frame;
@@ -25,29 +24,34 @@ pub(crate) struct AlignSample {
     pub z_mm: f64,
 }
 
+/// What one frame shows every face: its heights above the board, its colour bits (ROI
+/// pixels) and the frame itself.
+pub(crate) struct FrameEvidence<'a> {
+    pub hm: &'a HeightMap,
+    pub bits: &'a [u8],
+    pub frame: &'a Frame,
+}
+
 /// The blocks of one frame from its depth faces (registered with `parallax`, when known)
 /// and colour blobs; `samples` gets each coloured face's alignment.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn fuse(
     det: &Detector,
-    hm: &HeightMap,
-    bits: &[u8],
+    ev: &FrameEvidence<'_>,
     blobs: &[ColorBlob],
-    frame: &Frame,
     faces: &[Face],
     parallax: Option<Parallax>,
     samples: &mut Vec<AlignSample>,
 ) -> Result<Vec<Detection>, VisionError> {
     let mut out = Vec::new();
     for face in faces {
-        for c in face_candidates(det, hm, bits, frame, face, parallax, samples)? {
+        for c in face_candidates(det, ev, face, parallax, samples)? {
             if let Some(d) = finish(det, c) {
                 out.push(d);
             }
         }
     }
     for blob in blobs {
-        if let Some(c) = color_only_candidate(det, hm, blob)? {
+        if let Some(c) = color_only_candidate(det, ev.hm, blob)? {
             let close = out.iter().any(|d: &Detection| {
                 let (u, v) = roi_px(det, d.pixel);
                 (u - c.shape.rect.center.x as f64).hypot(v - c.shape.rect.center.y as f64)
@@ -61,10 +65,12 @@ pub(crate) fn fuse(
     Ok(out)
 }
 
+/// How many faces well above the board a parallax fit needs.
+const MIN_SAMPLES: usize = 1;
+
 /// The parallax the faces' alignments agree on (least squares through the origin, twice,
 /// the second time without the faces more than a pixel off the first fit), when at least
-/// three faces well above the board give it.
-const MIN_SAMPLES: usize = 1;
+/// [`MIN_SAMPLES`] faces well above the board give it.
 pub(crate) fn estimate_parallax(det: &Detector, samples: &[AlignSample]) -> Option<Parallax> {
     let reference = det.camera_height_mm();
     // A face one level up moves by under a pixel: only higher faces say much.
@@ -108,226 +114,48 @@ pub(crate) fn face_window(det: &Detector, face: &Face) -> Rect {
     grow(face.bbox, pad, det.roi.width, det.roi.height)
 }
 
-/// The blocks one depth face holds: usually one; two or more when touching blocks of
-/// different colours share a level.
-fn face_candidates(
-    det: &Detector,
-    hm: &HeightMap,
-    bits: &[u8],
-    frame: &Frame,
-    face: &Face,
-    parallax: Option<Parallax>,
-    samples: &mut Vec<AlignSample>,
-) -> Result<Vec<Candidate>, VisionError> {
-    let d = &det.colors.detector;
-    let side = face.expected_side_px(det);
-    let expected_area = side * side;
-    let ebox = face_window(det, face);
-    let (ew, eh) = (ebox.width as usize, ebox.height as usize);
-    let mut core = vec![0u8; ew * eh];
-    let (ox, oy) = (
-        (face.bbox.x - ebox.x) as usize,
-        (face.bbox.y - ebox.y) as usize,
-    );
-    let fw = face.bbox.width as usize;
-    for (r, row) in face.mask.chunks_exact(fw).enumerate() {
-        let dst = &mut core[(oy + r) * ew + ox..(oy + r) * ew + ox + fw];
-        for (c, &m) in dst.iter_mut().zip(row) {
-            *c = m;
-        }
-    }
-    // The top face at full resolution: pixels near the face whose height is the face's
-    // (the grid face also holds the upper half of the side faces; these do not).
-    let near = morph::dilate(&core, ew, eh, 2);
-    let s_mm = d.block_size_mm;
-    let (lo, hi) = (face.mean_h_mm - 0.3 * s_mm, face.mean_h_mm + 0.5 * s_mm);
-    let mut tight = vec![0u8; ew * eh];
-    let (lo, hi) = (lo as f32, hi as f32);
-    let shift = shift_px(parallax, face.mean_z_mm);
-    for v in 0..eh {
-        let line = v * ew..(v + 1) * ew;
-        for (u, (t, n)) in tight[line.clone()].iter_mut().zip(&near[line]).enumerate() {
-            if *n != 0 {
-                let h = hm.height_px(
-                    det,
-                    &frame.depth_raw,
-                    ebox.x as usize + u,
-                    ebox.y as usize + v,
-                    shift,
-                );
-                *t = u8::from(h >= lo && h <= hi);
-            }
-        }
-    }
-    let tight = morph::open(&tight, ew, eh, 1);
-    let tight_n = tight.iter().filter(|t| **t != 0).count();
-    let tight = if tight_n as f64 >= 0.3 * expected_area {
-        tight
-    } else {
-        core
-    };
-    // Colour is counted over the face and as far around it as the registration may be off.
-    let reach = det.registration_slack_px(parallax);
-    let grown = morph::dilate(&tight, ew, eh, reach);
-    let rw = det.roi.width as usize;
-    // Count colour-bit patterns, then colours: one increment per pixel.
-    let mut patterns = [0usize; 256];
-    let mut total = 0usize;
-    for v in 0..eh {
-        let row = (ebox.y as usize + v) * rw + ebox.x as usize;
-        for (g, b) in grown[v * ew..(v + 1) * ew].iter().zip(&bits[row..row + ew]) {
-            if *g != 0 {
-                total += 1;
-                patterns[usize::from(*b)] += 1;
-            }
-        }
-    }
-    let mut votes = [0usize; 8];
-    for (b, &n) in patterns.iter().enumerate().skip(1) {
-        for (c, v) in votes.iter_mut().enumerate() {
-            if b & (1 << c) != 0 {
-                *v += n;
-            }
-        }
-    }
-    let mut order: Vec<BlockColour> = BlockColour::ALL.to_vec();
-    order.sort_by_key(|c| std::cmp::Reverse(votes[c.index()]));
-    let total = total.max(1) as f64;
-    let best = order[0];
-    let best_frac = votes[best.index()] as f64 / total;
-    let second_frac = votes[order[1].index()] as f64 / total;
-
-    // Colour regions big enough to be a block of their own.
-    let split: Vec<BlockColour> = order
-        .iter()
-        .copied()
-        .filter(|c| votes[c.index()] as f64 >= 0.35 * expected_area)
-        .collect();
-    // A face larger than one block may hold several blocks; of two colours or more, it does.
-    let several = face.area_px as f64 > 1.6 * expected_area;
-    let many = several && split.len() >= 2;
-    let chosen: Vec<(BlockColour, bool)> = if many {
-        split.into_iter().map(|c| (c, true)).collect()
-    } else if best_frac >= d.min_color_fraction {
-        vec![(best, true)]
-    } else {
-        vec![(nearest_color(det, frame, face)?, false)]
-    };
-
-    let mut out = Vec::new();
-    let face_masks = FaceMasks {
-        ebox,
-        tight: &tight,
-        shift,
-        side_px: side,
-        reach_px: reach,
-        z_mm: face.mean_z_mm,
-        registered: parallax.is_some(),
-    };
-    for (color, certain) in chosen {
-        let (shapes, aligned) = if certain {
-            let o = color_outline(det, hm, frame, bits, &face_masks, color, several)?;
-            // Black is left out: next to the dark table or a shadow its colour says least.
-            if !many && color != BlockColour::Black && o.reliable {
-                samples.push(AlignSample {
-                    shift_px: o.shift_px,
-                    z_mm: face.mean_z_mm,
-                });
-            }
-            (o.shapes, o.aligned)
-        } else {
-            (Vec::new(), tight.clone())
-        };
-        // One block of this colour: where its colour shows only part of the face, the
-        // depth's outline stands in.
-        let alone = shapes.len() <= 1;
-        let shapes: Vec<Option<Shape>> = if shapes.is_empty() {
-            vec![None]
-        } else {
-            shapes.into_iter().map(Some).collect()
-        };
-        for mut shape in shapes {
-            // Colour covering less than a face where depth sees a whole one: something hides
-            // part of the top from the RGB camera (the arm above it) or the colour fails on
-            // part of it; the depth's outline is the better one.
-            let short = |s: &Shape| s.extents_px().iter().any(|e| *e < side - SHORT_BY_PX);
-            // Beside the arm, only a face whose colour shows all of it, clearly and not
-            // black (the arm is dark): the RGB camera may see the arm over part of what depth
-            // sees. (Of a face that touching blocks share, each colour's share of one block.)
-            let share = votes[color.index()] as f64
-                / if many {
-                    expected_area.min(total)
-                } else {
-                    total
-                };
-            if face.beside_arm
-                && (!certain
-                    || color == BlockColour::Black
-                    || share < BESIDE_ARM_COLOR_FRACTION
-                    || shape.as_ref().is_none_or(short))
-            {
-                continue;
-            }
-            if certain
-                && !many
-                && alone
-                && shape.as_ref().is_some_and(short)
-                && let Some(t) = shape_of(&aligned, ebox)?
-                && !short(&t)
-            {
-                shape = Some(t);
-            }
-            let shape = match shape {
-                Some(s) => s,
-                None => match shape_of(&aligned, ebox)? {
-                    Some(s) => s,
-                    None => continue,
-                },
-            };
-            let color_score = if certain {
-                let frac = votes[color.index()] as f64 / total;
-                let rival = if color == best {
-                    second_frac
-                } else {
-                    best_frac
-                };
-                (frac / 0.7).min(1.0) * (1.0 - 0.5 * (rival / frac.max(1e-9)).min(1.0))
-            } else {
-                0.3
-            };
-            out.push(Candidate {
-                color,
-                found_by: if certain {
-                    FoundBy::DepthAndColor
-                } else {
-                    FoundBy::Depth
-                },
-                shape,
-                level: face.level,
-                z_mm: face.mean_z_mm,
-                h_mm: face.mean_h_mm,
-                color_score,
-                expected_side_px: side,
-            });
-        }
-    }
-    Ok(out)
-}
-
-/// Share of a face beside the arm that its colour must cover.
-const BESIDE_ARM_COLOR_FRACTION: f64 = 0.6;
-
-/// A colour outline this many pixels shorter than a face along either edge direction shows
-/// only part of the top.
-const SHORT_BY_PX: f64 = 2.0;
-
 /// A colour blob on no depth reading: a block seen only in colour, assumed on the board.
 fn color_only_candidate(
     det: &Detector,
     hm: &HeightMap,
     blob: &ColorBlob,
 ) -> Result<Option<Candidate>, VisionError> {
-    // Which of the blob's pixels have depth.
+    let (n, valid) = blob_depth_coverage(hm, blob)?;
+    // With depth there, depth decides: an elevated face was fused already, a flat one is
+    // a coloured patch on the board, not a block.
+    if n == 0 || valid * 2 >= n {
+        return Ok(None);
+    }
+    let s = det.colors.detector.block_size_mm;
+    let (u, v) = (blob.centroid[0], blob.centroid[1]);
+    let Some(z_mm) = level_one_depth_mm(det, u, v) else {
+        return Ok(None);
+    };
+    let contour: Vec<[i32; 2]> = blob.contour.iter().map(|p| [p.x, p.y]).collect();
+    let mut rect = blob.rect;
+    // The paper takes the centre from the moments.
+    rect.center.x = u as f32;
+    rect.center.y = v as f32;
+    Ok(Some(Candidate {
+        color: blob.color,
+        found_by: FoundBy::Color,
+        shape: Shape {
+            yaw_img_rad: edge_yaw(&contour),
+            contour,
+            rect,
+            area_px: blob.area_px,
+        },
+        level: 1,
+        z_mm,
+        h_mm: s,
+        color_score: 0.5,
+        expected_side_px: s * det.focal_px / z_mm,
+    }))
+}
+
+/// How many pixels the blob's filled outline covers, and how many of them have a depth
+/// reading.
+fn blob_depth_coverage(hm: &HeightMap, blob: &ColorBlob) -> Result<(usize, usize), VisionError> {
     let b = blob.bbox;
     let mut filled = Mat::zeros(b.height, b.width, opencv::core::CV_8UC1)
         .doing("making a blob mask")?
@@ -359,13 +187,13 @@ fn color_only_candidate(
             }
         }
     }
-    // With depth there, depth decides: an elevated face was fused already, a flat one is
-    // a coloured patch on the board, not a block.
-    if n == 0 || valid * 2 >= n {
-        return Ok(None);
-    }
+    Ok((n, valid))
+}
+
+/// The camera depth (mm) at which the ray of ROI pixel (u, v) is one block above the board;
+/// `None` where the ray runs along the board or meets that height behind the camera.
+fn level_one_depth_mm(det: &Detector, u: f64, v: f64) -> Option<f64> {
     let s = det.colors.detector.block_size_mm;
-    let (u, v) = (blob.centroid[0], blob.centroid[1]);
     let m = &det.to_world.m;
     let k = det.calib.intrinsics;
     let (rx, ry) = k
@@ -373,37 +201,21 @@ fn color_only_candidate(
         .into();
     let denom = m[2][0] * rx + m[2][1] * ry + m[2][2];
     if denom.abs() < 1e-9 {
-        return Ok(None);
+        return None;
     }
-    // The camera depth at which this pixel's ray is one block above the board.
     let z_mm = (s - m[2][3]) / denom;
     if z_mm.is_nan() || z_mm <= 0.0 {
-        return Ok(None);
+        return None;
     }
-    let contour: Vec<[i32; 2]> = blob.contour.iter().map(|p| [p.x, p.y]).collect();
-    let mut rect = blob.rect;
-    // The paper takes the centre from the moments.
-    rect.center.x = u as f32;
-    rect.center.y = v as f32;
-    Ok(Some(Candidate {
-        color: blob.color,
-        found_by: FoundBy::Color,
-        shape: Shape {
-            yaw_img_rad: edge_yaw(&contour),
-            contour,
-            rect,
-            area_px: blob.area_px,
-        },
-        level: 1,
-        z_mm,
-        h_mm: s,
-        color_score: 0.5,
-        expected_side_px: s * det.focal_px / z_mm,
-    }))
+    Some(z_mm)
 }
 
 /// The colour a face's median HSV is nearest to, when no colour's thresholds cover it.
-fn nearest_color(det: &Detector, frame: &Frame, face: &Face) -> Result<BlockColour, VisionError> {
+pub(super) fn nearest_color(
+    det: &Detector,
+    frame: &Frame,
+    face: &Face,
+) -> Result<BlockColour, VisionError> {
     // The face's pixels as one column image, converted to HSV by OpenCV.
     let fw = face.bbox.width as usize;
     let mut rgb = Vec::with_capacity(face.area_px * 3);

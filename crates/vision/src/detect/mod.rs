@@ -17,6 +17,7 @@
 //!    shadow) is reported on level 1; one where the depth says "flat board" is not a block.
 
 mod color_pass;
+mod face_blocks;
 mod faces;
 mod fuse;
 mod geometry;
@@ -26,6 +27,7 @@ mod outline;
 mod pieces;
 mod prepare;
 mod shift_match;
+mod votes;
 
 use prepare::{CameraMaps, DepthGrid, GridCells, ImageSize, WorldFactors};
 
@@ -193,17 +195,13 @@ impl Detector {
                 Vec::new(),
             )
         };
-        let mut samples = Vec::new();
-        let mut out = fuse::fuse(
-            self,
-            &heights,
-            &bits,
-            &blobs,
+        let evidence = fuse::FrameEvidence {
+            hm: &heights,
+            bits: &bits,
             frame,
-            &faces,
-            self.parallax,
-            &mut samples,
-        )?;
+        };
+        let mut samples = Vec::new();
+        let mut out = fuse::fuse(self, &evidence, &blobs, &faces, self.parallax, &mut samples)?;
         // Without a known parallax, the faces were each slid onto their colour; when there
         // are faces above the first level (where the parallax reaches a pixel) and the faces
         // agree on a parallax, those faces are done again with it (to a fraction of a pixel,
@@ -218,10 +216,8 @@ impl Detector {
             out.retain(|d| d.level < 2);
             out.extend(fuse::fuse(
                 self,
-                &heights,
-                &bits,
+                &evidence,
                 &[],
-                frame,
                 &high,
                 Some(p),
                 &mut Vec::new(),
@@ -240,16 +236,12 @@ impl Detector {
         let heights = height::HeightMap::compute(self, &blank.depth_raw)?;
         let bits = color_pass::color_bits(self, &frame.rgb, frame.width as usize);
         let blobs = color_pass::paper_blobs(self, &bits)?;
-        let mut out = fuse::fuse(
-            self,
-            &heights,
-            &bits,
-            &blobs,
+        let evidence = fuse::FrameEvidence {
+            hm: &heights,
+            bits: &bits,
             frame,
-            &[],
-            self.parallax,
-            &mut Vec::new(),
-        )?;
+        };
+        let mut out = fuse::fuse(self, &evidence, &blobs, &[], self.parallax, &mut Vec::new())?;
         sort(&mut out);
         Ok(out)
     }
