@@ -5,7 +5,7 @@ use super::CliError;
 use crate::config::{ArmConfig, atomic_write};
 use crate::sim::scene::SceneRecord;
 use crate::sim::{
-    Layout, LayoutError, LayoutRules, SimConfig, SimKinect, SimWorld, TaskId, generate,
+    Layout, LayoutError, LayoutRules, SimConfig, SimKinect, SimWorld, TaskId, UnknownTask, generate,
 };
 use crate::vision::png::{PngError, write_depth_png, write_rgb_png};
 use std::io::Write;
@@ -65,8 +65,9 @@ pub struct LayoutArgs {
     pub out: Option<PathBuf>,
 }
 
-fn parse_task(s: &str) -> Result<TaskId, String> {
-    s.parse::<TaskId>().map_err(|e| e.to_string())
+/// `--task`: a number (1-5) or a name; the error names what was given and the choices.
+fn parse_task(s: &str) -> Result<TaskId, UnknownTask> {
+    s.parse::<TaskId>()
 }
 
 /// Why a simulator command failed.
