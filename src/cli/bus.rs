@@ -1,12 +1,14 @@
 //! `armlab scan` and `armlab sim-bus`: the bus from the command line.
 
 use super::CliError;
-use crate::bus::{Bus, BusConfig, Found, SerialTransport, Transport};
+use super::faults::FaultArgs;
+use crate::bus::{Bus, BusConfig, BusError, Found, SerialTransport, Transport, TransportError};
 use crate::clock::{SharedClock, WallClock};
 use crate::config::ArmConfig;
 use crate::dynamixel::Protocol;
 use crate::sim::SimWorld;
-use crate::sim::bus::{FaultConfig, ServoLine, SimFaults, SimLink, serve_pty};
+use crate::sim::bus::pty::PtyError;
+use crate::sim::bus::{ServoLine, SimLink, serve_pty};
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -55,74 +57,6 @@ pub struct ScanArgs {
     pub json: bool,
 }
 
-/// Fault injection on the simulated bus (`armlab sim-bus` and the console on the simulator).
-#[derive(Debug, Clone, clap::Args)]
-pub struct FaultArgs {
-    /// Simulator: fraction of reply bytes to corrupt, 0..1 (0.01 = 1 %).
-    #[arg(long, default_value_t = 0.0)]
-    pub fault_rate: f64,
-    /// Simulator: fraction of reply bytes to drop, 0..1.
-    #[arg(long, default_value_t = 0.0)]
-    pub drop_rate: f64,
-    /// Simulator: a servo ID that stops answering (repeatable).
-    #[arg(long = "mute", value_name = "ID")]
-    pub mute: Vec<u8>,
-    /// Simulator: raise an error flag on a servo, ID=FLAG with FLAG one of overload,
-    /// overheating, voltage, angle-limit (repeatable).
-    #[arg(long = "alarm", value_name = "ID=FLAG", value_parser = parse_alarm)]
-    pub alarm: Vec<(u8, u8)>,
-    /// Simulator: seed of the fault generator.
-    #[arg(long, default_value_t = 1)]
-    pub fault_seed: u64,
-}
-
-fn parse_alarm(s: &str) -> Result<(u8, u8), String> {
-    let (id, flag) = s
-        .split_once('=')
-        .ok_or_else(|| format!("\"{s}\": write ID=FLAG, for example 3=overload"))?;
-    let id: u8 = id
-        .trim()
-        .parse()
-        .map_err(|_| format!("\"{id}\" is not a servo ID (0-252)"))?;
-    let bit = match flag.trim() {
-        "voltage" => 1 << 0,
-        "angle-limit" => 1 << 1,
-        "overheating" => 1 << 2,
-        "overload" => 1 << 5,
-        other => {
-            return Err(format!(
-                "\"{other}\" is not a flag: use overload, overheating, voltage or angle-limit"
-            ));
-        }
-    };
-    Ok((id, bit))
-}
-
-impl FaultArgs {
-    /// Checks the rates and turns the arguments into faults to inject.
-    pub fn to_faults(&self) -> Result<SimFaults, CliError> {
-        for (what, v) in [
-            ("--fault-rate", self.fault_rate),
-            ("--drop-rate", self.drop_rate),
-        ] {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(CliError::Usage(format!(
-                    "{what} is {v}; give a fraction from 0 to 1 (0.01 = 1 %)"
-                )));
-            }
-        }
-        Ok(SimFaults {
-            bytes: FaultConfig {
-                corrupt_rate: self.fault_rate,
-                drop_rate: self.drop_rate,
-                seed: self.fault_seed,
-            },
-            muted: self.mute.clone(),
-            alarms: self.alarm.clone(),
-        })
-    }
-}
-
 /// Arguments of `armlab sim-bus`.
 #[derive(Debug, clap::Args)]
 pub struct SimBusArgs {
@@ -137,6 +71,27 @@ pub struct SimBusArgs {
     pub faults: FaultArgs,
 }
 
+/// Why `armlab scan` or `armlab sim-bus` failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum BusCommandError {
+    /// The serial port cannot be opened (the message names it and what to check).
+    #[error(transparent)]
+    OpenPort(#[from] TransportError),
+    /// The link failed in the middle of a scan.
+    #[error("the scan in Protocol {protocol} stopped: {source}")]
+    Scan {
+        /// The protocol being scanned.
+        protocol: Protocol,
+        /// What the bus said.
+        source: BusError,
+    },
+    /// The simulated servos cannot be served on a pseudo-terminal (the message names the
+    /// link and what to do).
+    #[error(transparent)]
+    Serve(#[from] PtyError),
+}
+
 fn protocols(p: ProtocolArg) -> Vec<Protocol> {
     match p {
         ProtocolArg::V1 => vec![Protocol::V1],
@@ -145,7 +100,7 @@ fn protocols(p: ProtocolArg) -> Vec<Protocol> {
     }
 }
 
-fn scan_on<T: Transport>(bus: &mut Bus<T>, a: &ScanArgs) -> Result<Vec<Found>, CliError> {
+fn scan_on<T: Transport>(bus: &mut Bus<T>, a: &ScanArgs) -> Result<Vec<Found>, BusCommandError> {
     let mut found = Vec::new();
     let to = a.to.min(252);
     let total = u32::from(to.saturating_sub(a.from)) + 1;
@@ -160,7 +115,10 @@ fn scan_on<T: Transport>(bus: &mut Bus<T>, a: &ScanArgs) -> Result<Vec<Found>, C
             let _ = err.flush();
         });
         let _ = writeln!(err);
-        found.extend(r.map_err(|e| CliError::Bus(e.to_string()))?);
+        found.extend(r.map_err(|source| BusCommandError::Scan {
+            protocol: p,
+            source,
+        })?);
     }
     Ok(found)
 }
@@ -174,8 +132,7 @@ pub fn scan(arm: &ArmConfig, a: &ScanArgs) -> Result<ExitCode, CliError> {
     };
     let found = match &a.port {
         Some(port) => {
-            let t =
-                SerialTransport::open(port, a.baud).map_err(|e| CliError::Bus(e.to_string()))?;
+            let t = SerialTransport::open(port, a.baud).map_err(BusCommandError::from)?;
             scan_on(&mut Bus::new(t, config), a)?
         }
         None => {
@@ -185,8 +142,19 @@ pub fn scan(arm: &ArmConfig, a: &ScanArgs) -> Result<ExitCode, CliError> {
             scan_on(&mut Bus::new(link, config), a)?
         }
     };
+    print_found(&found, a.json)?;
+    Ok(if found.is_empty() {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// The scan's findings on stdout: a JSON array, a table, or what to check when nothing
+/// answered.
+fn print_found(found: &[Found], json: bool) -> std::io::Result<()> {
     let mut out = std::io::stdout().lock();
-    if a.json {
+    if json {
         let rows: Vec<serde_json::Value> = found
             .iter()
             .map(|f| {
@@ -207,7 +175,7 @@ pub fn scan(arm: &ArmConfig, a: &ScanArgs) -> Result<ExitCode, CliError> {
         )?;
     } else {
         writeln!(out, " ID  model            firmware  protocol")?;
-        for f in &found {
+        for f in found {
             let name = f
                 .model
                 .map_or_else(|| "unknown".to_string(), |m| m.to_string());
@@ -221,11 +189,7 @@ pub fn scan(arm: &ArmConfig, a: &ScanArgs) -> Result<ExitCode, CliError> {
             )?;
         }
     }
-    Ok(if found.is_empty() {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(())
 }
 
 /// `armlab sim-bus`: serve the simulated arm's servos on a pseudo-terminal until interrupted.
@@ -237,7 +201,7 @@ pub fn sim_bus(arm: &ArmConfig, a: &SimBusArgs) -> Result<ExitCode, CliError> {
         crate::sim::spawn_stepper(world.clone(), clock.clone(), Duration::from_millis(2));
     let mut line = ServoLine::new(arm, world, clock);
     line.inject(&faults);
-    let server = serve_pty(line, &a.link, a.baud).map_err(|e| CliError::Bus(e.to_string()))?;
+    let server = serve_pty(line, &a.link, a.baud).map_err(BusCommandError::from)?;
     println!(
         "serving the simulated arm's six servos on {} -> {} at {} baud (IDs {}); Ctrl-C stops",
         server.link.display(),

@@ -3,6 +3,7 @@
 mod accuracy;
 mod bus;
 mod detect;
+mod faults;
 mod kin;
 mod repeat;
 pub mod sim;
@@ -48,7 +49,7 @@ pub struct Cli {
     pub timeout_ms: u64,
     /// Faults to inject into the simulated bus.
     #[command(flatten)]
-    pub faults: bus::FaultArgs,
+    pub faults: faults::FaultArgs,
     /// What to do; without one, the console opens on the simulator.
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -102,8 +103,11 @@ pub enum CliError {
     #[error("cannot write output: {0}")]
     Output(#[from] std::io::Error),
     /// The bus could not be used.
-    #[error("{0}")]
-    Bus(String),
+    #[error(transparent)]
+    Bus(#[from] bus::BusCommandError),
+    /// A fault to inject makes no sense.
+    #[error(transparent)]
+    Faults(#[from] faults::FaultArgError),
     /// An argument makes no sense.
     #[error("{0}")]
     Usage(String),

@@ -2,7 +2,7 @@
 //! progress lines and the final report. Exit 0 on success, 1 on a failed task, 2 on an error.
 
 use super::CliError;
-use super::bus::FaultArgs;
+use super::faults::FaultArgs;
 use crate::config::ArmConfig;
 use crate::rig::headless::{HeadlessRun, HeadlessSetup, run_headless};
 use crate::sim::TaskId;
