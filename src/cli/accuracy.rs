@@ -34,7 +34,7 @@ pub fn run(arm: &ArmConfig, dir: &Path, a: &AccuracyArgs) -> Result<ExitCode, Cl
         "{} trials at each of the 10 positions of the paper's Table IV",
         a.trials
     );
-    let results = run_accuracy(&setup, a.trials).map_err(|e| CliError::Usage(e.to_string()))?;
+    let results = run_accuracy(&setup, a.trials)?;
     let mut o = std::io::stdout().lock();
     if a.json {
         writeln!(

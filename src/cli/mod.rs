@@ -108,6 +108,9 @@ pub enum CliError {
     /// A fault to inject makes no sense.
     #[error(transparent)]
     Faults(#[from] faults::FaultArgError),
+    /// A headless run could not be carried out (not a task that failed: that is a report).
+    #[error(transparent)]
+    Headless(#[from] crate::rig::headless::HeadlessError),
     /// An argument makes no sense.
     #[error("{0}")]
     Usage(String),

@@ -52,8 +52,7 @@ pub fn run(arm: &ArmConfig, dir: &Path, a: &RepeatArgs) -> Result<ExitCode, CliE
         a.loops,
         a.seed
     );
-    let out = run_repeat(&setup, &path, a.speed, a.loops, a.seed)
-        .map_err(|e| CliError::Usage(e.to_string()))?;
+    let out = run_repeat(&setup, &path, a.speed, a.loops, a.seed)?;
     if let Some(csv) = &a.csv {
         atomic_write(csv, path_csv(&out.samples).as_bytes())?;
         eprintln!(

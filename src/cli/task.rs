@@ -72,8 +72,7 @@ pub fn run(arm: &ArmConfig, dir: &Path, a: &TaskArgs) -> Result<ExitCode, CliErr
     );
     let outcome = run_headless(&setup, &run, |t| {
         let _ = writeln!(err, "{t}");
-    })
-    .map_err(|e| CliError::Usage(e.to_string()))?;
+    })?;
     let mut out = std::io::stdout().lock();
     if a.json {
         writeln!(out, "{}", outcome.report.to_json())?;

@@ -7,6 +7,7 @@ use super::{Go, Phase, Tick};
 use crate::looks::{merge_looks, remember_hidden};
 use crate::scene::{BLOCK_MM, Percept};
 use armlab_kinematics::Joint;
+use armlab_vision::BlockColour;
 
 use super::super::TickOut;
 use super::super::error::RunError;
@@ -39,8 +40,42 @@ pub(in crate::runner) struct Look {
     asked_s: Option<f64>,
 }
 
-/// How the look after a release judged it: placed (with the log's words), or not.
-type Verdict = Result<String, String>;
+/// How the look after a release judged it.
+#[derive(Debug, Clone, PartialEq)]
+enum Verdict {
+    /// No plan was being carried out: nothing to judge.
+    NothingToJudge,
+    /// The block stands at its place, `off_mm` from it.
+    Placed { color: BlockColour, off_mm: f64 },
+    /// The block was seen `off_mm` from its place, or at the wrong level: placed again.
+    Off { color: BlockColour, off_mm: f64 },
+    /// The block was not seen after the release: looked for again.
+    NotSeen { color: BlockColour },
+}
+
+impl Verdict {
+    /// Whether the block is where it should be.
+    fn is_placed(&self) -> bool {
+        matches!(self, Verdict::NothingToJudge | Verdict::Placed { .. })
+    }
+
+    /// What the log says.
+    fn reason(&self) -> String {
+        match self {
+            Verdict::NothingToJudge => "looked".into(),
+            Verdict::Placed { color, off_mm } => {
+                format!("{color:?} placed {off_mm:.1} mm from its target").to_lowercase()
+            }
+            Verdict::Off { color, off_mm } => {
+                format!("{color:?} landed {off_mm:.1} mm off its target: placing it again")
+                    .to_lowercase()
+            }
+            Verdict::NotSeen { color } => {
+                format!("{color:?} not seen after the release: looking for it").to_lowercase()
+            }
+        }
+    }
+}
 
 impl Look {
     /// A look at the board.
@@ -177,10 +212,10 @@ impl Look {
         };
         run.percept = Some(known);
         let reason = match verdict {
-            Some(Ok(msg)) => msg,
-            Some(Err(msg)) => {
+            Some(v) if v.is_placed() => v.reason(),
+            Some(v) => {
                 run.counts.place_retries += 1;
-                msg
+                v.reason()
             }
             None => format!(
                 "{} blocks seen",
@@ -207,7 +242,7 @@ fn look_for_released(
             .is_some_and(|plan| seen_within_of_place(fresh, plan, mm))
     };
     let near = seen(NEAR_PLACE_MM);
-    if verdict.is_err()
+    if !verdict.is_placed()
         && run.may_look_leaning()
         && let Some(plan) = &run.plan
         && ((check.released_short && !seen(OVER_PLACE_MM)) || !near)
@@ -227,7 +262,7 @@ fn look_for_released(
 /// After a release: is the block where it was meant to go?
 fn check_release(run: &mut Run, p: &Percept) -> Verdict {
     let Some(plan) = &run.plan else {
-        return Ok("looked".into());
+        return Verdict::NothingToJudge;
     };
     let target = &plan.mv.place;
     let color = plan.mv.pick.color;
@@ -243,11 +278,40 @@ fn check_release(run: &mut Run, p: &Percept) -> Verdict {
             if d <= run.cfg.place.tolerance_mm && (top - want_top).abs() < BLOCK_MM / 2.0 =>
         {
             run.counts.placed += 1;
-            Ok(format!("{color:?} placed {d:.1} mm from its target").to_lowercase())
+            Verdict::Placed { color, off_mm: d }
         }
-        Some((d, _)) => Err(
-            format!("{color:?} landed {d:.1} mm off its target: placing it again").to_lowercase(),
-        ),
-        None => Err(format!("{color:?} not seen after the release: looking for it").to_lowercase()),
+        Some((d, _)) => Verdict::Off { color, off_mm: d },
+        None => Verdict::NotSeen { color },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_release_verdict_reads_as_the_log_has_it_and_only_a_placed_block_counts_as_placed() {
+        let placed = Verdict::Placed {
+            color: BlockColour::Red,
+            off_mm: 3.04,
+        };
+        let off = Verdict::Off {
+            color: BlockColour::Blue,
+            off_mm: 12.0,
+        };
+        let unseen = Verdict::NotSeen {
+            color: BlockColour::Pink,
+        };
+        assert_eq!(placed.reason(), "red placed 3.0 mm from its target");
+        assert_eq!(
+            off.reason(),
+            "blue landed 12.0 mm off its target: placing it again"
+        );
+        assert_eq!(
+            unseen.reason(),
+            "pink not seen after the release: looking for it"
+        );
+        assert!(placed.is_placed() && Verdict::NothingToJudge.is_placed());
+        assert!(!off.is_placed() && !unseen.is_placed());
     }
 }
