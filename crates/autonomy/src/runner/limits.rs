@@ -21,6 +21,10 @@ pub(super) const STILL_RAD_S: f64 = 0.05;
 /// crawl (its speed falls to nothing at the end) would take a quarter of a second to close.
 pub(super) const SETTLE_SPEED_RAD_S: f64 = 0.3;
 
+/// The most a streamed motion moves on in one control tick, seconds: one and a half ticks of
+/// the 100 Hz control loop, so that a late tick or two is made up but a stall is not.
+pub(super) const MOTION_STEP_MAX_S: f64 = 0.015;
+
 /// Longest wait for the arm to settle after a motion, seconds.
 pub(super) const SETTLE_TIMEOUT_S: f64 = 1.5;
 

@@ -18,8 +18,8 @@ use nalgebra::Vector3;
 use super::arm_model::ArmModel;
 use super::error::RunError;
 use super::limits::{
-    CLOSE_AFTER_S, CLOSE_ENOUGH, LEANING_LOOKS_DEG, SETTLE_SPEED_RAD_S, SETTLE_TIMEOUT_S,
-    STILL_RAD_S,
+    CLOSE_AFTER_S, CLOSE_ENOUGH, LEANING_LOOKS_DEG, MOTION_STEP_MAX_S, SETTLE_SPEED_RAD_S,
+    SETTLE_TIMEOUT_S, STILL_RAD_S,
 };
 use super::phases::{Go, Look, Phase};
 use super::planning::MovePlanner;
@@ -50,11 +50,15 @@ pub(super) enum Grip {
     Closed,
 }
 
-/// The motion being streamed: its legs, and when the first started.
+/// The motion being streamed: its legs, and how far into the first it is.
 #[derive(Debug, Default)]
 pub(super) struct MotionStream {
     legs: Vec<Motion>,
-    start_s: f64,
+    /// Time into the current leg on the motion's own clock, seconds: it runs with the
+    /// control clock but never more than [`MOTION_STEP_MAX_S`] a tick.
+    leg_s: f64,
+    /// The control clock at the last tick that streamed a setpoint, seconds.
+    last_tick_s: f64,
     /// What the servos still read off at the end of the current leg.
     sag: SagFeedback,
 }
@@ -70,9 +74,27 @@ impl MotionStream {
         self.legs.clear();
     }
 
-    /// The leg being run, and when it started.
+    /// The leg being run, and how far into it the motion is, seconds.
     pub fn current(&self) -> Option<(&Motion, f64)> {
-        self.legs.first().map(|m| (m, self.start_s))
+        self.legs.first().map(|m| (m, self.leg_s))
+    }
+
+    /// Moves the motion's clock on to the control clock's `now_s`, by at most
+    /// [`MOTION_STEP_MAX_S`]: a host that stalls (a loaded computer, a slow bus) slows the
+    /// motion down rather than making its setpoint jump ahead. A jump would leave the servos
+    /// lagging by the whole stall, pushing at full torque to catch up, which the contact
+    /// guards cannot tell from a push against a block.
+    fn advance(&mut self, now_s: f64) -> f64 {
+        let step = (now_s - self.last_tick_s).clamp(0.0, MOTION_STEP_MAX_S);
+        self.last_tick_s = now_s;
+        self.leg_s += step;
+        self.leg_s
+    }
+
+    /// Starts the next leg (or the first) at the control clock's `now_s`.
+    fn restart_at(&mut self, now_s: f64) {
+        self.leg_s = 0.0;
+        self.last_tick_s = now_s;
     }
 }
 
@@ -173,7 +195,7 @@ impl Run {
     /// Starts streaming `motions` now.
     pub fn start_motions(&mut self, now_s: f64, motions: Vec<Motion>) {
         self.motion.legs = motions;
-        self.motion.start_s = now_s;
+        self.motion.restart_at(now_s);
         self.motion.sag.reset();
     }
 
@@ -212,11 +234,12 @@ impl Run {
         t: &ArmTelemetry,
         out: &mut TickOut,
     ) -> Result<bool, RunError> {
-        let kin = &self.arm.planner.kin;
-        let Some(m) = self.motion.legs.first() else {
+        if self.motion.legs.is_empty() {
             return Ok(true);
-        };
-        let dt = now_s - self.motion.start_s;
+        }
+        let dt = self.motion.advance(now_s);
+        let kin = &self.arm.planner.kin;
+        let m = &self.motion.legs[0];
         let sp = m
             .sample(kin, dt)
             .map_err(|source| RunError::LeftWorkspace { source })?;
@@ -286,7 +309,7 @@ impl Run {
                 });
             }
             self.motion.legs.remove(0);
-            self.motion.start_s = now_s;
+            self.motion.restart_at(now_s);
             if !self.motion.legs.is_empty() {
                 self.motion.sag.reset();
             }

@@ -2,7 +2,7 @@
 //! across other faces, plans at a wall, relays, blocks moved aside, and ways round.
 
 use super::geometry::block_name;
-use super::limits::{SETTLE_SPEED_RAD_S, SETTLE_TIMEOUT_S};
+use super::limits::{MOTION_STEP_MAX_S, SETTLE_SPEED_RAD_S, SETTLE_TIMEOUT_S};
 use super::phases::{CheckGrasp, Go, Phase, Tick};
 use super::planning::{PLANS_PER_STEP, PlanBudget};
 use super::run::Plan;
@@ -75,6 +75,27 @@ fn turning_the_base() -> (TaskRun, ArmTelemetry, JointVector, f64) {
     (run, t, there, end_s)
 }
 
+/// Streams the run's motion tick by tick (10 ms) from `from_s` to `until_s` with the arm
+/// reading `t` throughout: what the last tick said, or the first that ended the motion or
+/// failed.
+fn stream_until(
+    run: &mut TaskRun,
+    t: &ArmTelemetry,
+    from_s: f64,
+    until_s: f64,
+    out: &mut TickOut,
+) -> Result<bool, RunError> {
+    let mut now = from_s + 0.01;
+    while now < until_s - 1e-9 {
+        match run.run.run_motion(now, t, out) {
+            Ok(false) => {}
+            other => return other,
+        }
+        now += 0.01;
+    }
+    run.run.run_motion(until_s, t, out)
+}
+
 #[test]
 fn a_motion_ends_only_once_the_arm_has_stopped_where_it_was_sent() {
     let (mut run, t, there, end_s) = turning_the_base();
@@ -87,7 +108,7 @@ fn a_motion_ends_only_once_the_arm_has_stopped_where_it_was_sent() {
     let target = there[Joint::Base.index()];
     // Half a degree short: not there yet.
     let short = at(t.clone(), target - 0.009, 0.0);
-    assert!(!run.run.run_motion(end_s + 0.01, &short, &mut out).unwrap());
+    assert!(!stream_until(&mut run, &short, 0.0, end_s + 0.01, &mut out).unwrap());
     // There, but still swinging at a fifth of a radian a second: a block let go now
     // would be carried off its place.
     let swinging = at(t.clone(), target, 0.2);
@@ -116,9 +137,7 @@ fn past_its_end_a_motion_lets_a_lagging_joint_close_its_error_quickly() {
     lagging.joints[base].position_rad = there[base] - 0.02;
     // Near the end the motion's own speed falls towards nothing...
     let mut out = TickOut::default();
-    run.run
-        .run_motion(end_s - 0.001, &lagging, &mut out)
-        .unwrap();
+    stream_until(&mut run, &lagging, 0.0, end_s - 0.001, &mut out).unwrap();
     let crawl = speed_sent(&out);
     assert!(crawl < SETTLE_SPEED_RAD_S, "{crawl} rad/s");
     // ...past it, the degree the servo still lags is closed at the settling speed.
@@ -130,24 +149,97 @@ fn past_its_end_a_motion_lets_a_lagging_joint_close_its_error_quickly() {
 }
 
 #[test]
+fn a_stalled_host_slows_the_motion_down_rather_than_making_its_setpoint_jump() {
+    let mut run = pyramid_run();
+    let t = telemetry_at_rest();
+    let base = Joint::Base.index();
+    let mut there = t.present_rad();
+    there[base] += 2.0;
+    // At a third of top speed: a second or two, as a task's moves are.
+    let m = joint_move(&t.present_rad(), &there, &run.run.arm.max_speed, 0.3);
+    let end_s = m.duration_s();
+    assert!(end_s > 0.5, "a motion long enough to stall in: {end_s} s");
+    let kin = run.run.arm.planner.kin.clone();
+    let planned_at = |t_s: f64| m.sample(&kin, t_s).unwrap().position_rad[base];
+    // What the motion itself moves in a tick and a half, and in the 200 ms of the stall.
+    let (one_step, stall) = (
+        planned_at(0.1 + MOTION_STEP_MAX_S) - planned_at(0.1),
+        planned_at(0.3) - planned_at(0.1),
+    );
+    assert!(stall > 3.0 * one_step, "{stall} against {one_step} rad");
+    run.run.start_motions(0.0, vec![m.clone()]);
+    let sent = |out: &TickOut| match out.commands.last() {
+        Some(ArmCommand::Setpoint { target_rad, .. }) => target_rad[base],
+        other => panic!("a setpoint, not {other:?}"),
+    };
+    let mut out = TickOut::default();
+    stream_until(&mut run, &t, 0.0, 0.1, &mut out).unwrap();
+    let before = sent(&out);
+    // The next tick comes 200 ms late (the computer was busy): the goal moves on by what one
+    // tick and a half of the motion would, not by the 200 ms a jump would make up.
+    run.run.run_motion(0.3, &t, &mut out).unwrap();
+    let after = sent(&out);
+    assert!(after > before, "the motion goes on: {before} -> {after}");
+    assert!(
+        after - before <= one_step + 1e-9,
+        "{:.4} rad in one tick, where the stall would be {stall:.4}",
+        after - before
+    );
+    // And on time again, it runs at its own pace to its end, later by the stall.
+    let mut ended_s = None;
+    let mut now = 0.3;
+    while ended_s.is_none() && now < end_s + 1.0 {
+        now += 0.01;
+        let mut there = t.clone();
+        there.joints[base].position_rad = sent(&out);
+        if run.run.run_motion(now, &there, &mut out).unwrap() {
+            ended_s = Some(now);
+        }
+    }
+    let ended_s = ended_s.expect("the motion ends");
+    assert!(
+        ended_s > end_s + 0.15,
+        "ended {ended_s} s, planned {end_s} s"
+    );
+}
+
+#[test]
+fn a_load_spike_of_one_tick_on_a_fast_move_is_not_a_contact_but_a_push_on_two_is() {
+    use super::phases::ToPreGrasp;
+    let (mut run, t, _, _) = turning_the_base();
+    let base = Joint::Base.index();
+    let with_base_load = |load: f64| {
+        let mut t = t.clone();
+        t.joints[base].load_frac = load;
+        t
+    };
+    let contact = run.run.cfg.grasp.contact_load;
+    let mut to_block = ToPreGrasp::planning_its_way();
+    // A late goal: the servo stops, then starts again at full output, one tick.
+    to_block.guard(&mut run.run, 0.01, &with_base_load(contact + 0.2));
+    to_block.guard(&mut run.run, 0.02, &with_base_load(0.1));
+    to_block.guard(&mut run.run, 0.03, &with_base_load(contact + 0.2));
+    to_block.guard(&mut run.run, 0.04, &with_base_load(0.1));
+    assert!(!to_block.backing_off());
+    // A block in the way: the load stays up.
+    to_block.guard(&mut run.run, 0.05, &with_base_load(contact + 0.05));
+    to_block.guard(&mut run.run, 0.06, &with_base_load(contact + 0.1));
+    assert!(to_block.backing_off());
+}
+
+#[test]
 fn a_joint_that_never_reads_still_ends_its_motion_at_the_timeout_once_there() {
     let (mut run, t, there, end_s) = turning_the_base();
     let mut out = TickOut::default();
     let mut jitter = t.clone();
     jitter.joints[Joint::Base.index()].position_rad = there[Joint::Base.index()];
     jitter.joints[Joint::Base.index()].speed_rad_s = 0.1;
-    assert!(!run.run.run_motion(end_s + 0.5, &jitter, &mut out).unwrap());
-    assert!(
-        run.run
-            .run_motion(end_s + SETTLE_TIMEOUT_S + 0.01, &jitter, &mut out)
-            .unwrap()
-    );
+    assert!(!stream_until(&mut run, &jitter, 0.0, end_s + 0.5, &mut out).unwrap());
+    let timeout_s = end_s + SETTLE_TIMEOUT_S + 0.01;
+    assert!(stream_until(&mut run, &jitter, end_s + 0.5, timeout_s, &mut out).unwrap());
     // One that never arrives is an error that names it.
     let (mut run, t, _, _) = turning_the_base();
-    let e = run
-        .run
-        .run_motion(end_s + SETTLE_TIMEOUT_S + 0.01, &t, &mut out)
-        .unwrap_err();
+    let e = stream_until(&mut run, &t, 0.0, timeout_s, &mut out).unwrap_err();
     assert!(
         matches!(
             e,

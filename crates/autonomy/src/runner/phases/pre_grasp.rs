@@ -22,6 +22,8 @@ pub(in crate::runner) struct ToPreGrasp {
     /// Why the move is going back the way it came (it touched something on the way), once
     /// it is.
     touched: Option<String>,
+    /// Whether the last tick read a contact's load: a push is one read on two ticks running.
+    over_last_tick: bool,
 }
 
 impl ToPreGrasp {
@@ -30,6 +32,7 @@ impl ToPreGrasp {
         ToPreGrasp {
             way: None,
             touched: None,
+            over_last_tick: false,
         }
     }
 
@@ -38,7 +41,14 @@ impl ToPreGrasp {
         ToPreGrasp {
             way: Some(way),
             touched: None,
+            over_last_tick: false,
         }
+    }
+
+    /// Whether the move has touched something and is going back the way it came.
+    #[cfg(test)]
+    pub(in crate::runner) fn backing_off(&self) -> bool {
+        self.touched.is_some()
     }
 
     pub(super) fn tick(
@@ -83,15 +93,22 @@ impl ToPreGrasp {
     }
 
     /// A move to a pre-grasp pose that touches something (an arm joint's load over the
-    /// contact load: a block the looks did not show where it stands) stops at once and goes
-    /// back the way it came to where the motion started, before the servos stall and trip
-    /// their overload alarm (a tenth of a second); the grasp then counts as failed.
-    fn guard(&mut self, run: &mut Run, now_s: f64, t: &ArmTelemetry) {
+    /// contact load on two ticks running: a block the looks did not show where it stands)
+    /// stops at once and goes back the way it came to where the motion started, before the
+    /// servos stall and trip their overload alarm (a tenth of a second); the grasp then
+    /// counts as failed.
+    pub(in crate::runner) fn guard(&mut self, run: &mut Run, now_s: f64, t: &ArmTelemetry) {
         if self.touched.is_some() {
             return;
         }
         let (joint, load) = run.heaviest_contact(t);
-        if load < run.cfg.grasp.contact_load {
+        let over = load >= run.cfg.grasp.contact_load;
+        // A servo's present load is its controller's output, not a torque sensor: on a fast
+        // move it spikes for a tick whenever its goal arrives late (a busy computer, a retried
+        // packet) and it stops and starts again. A block pushed loads it tick after tick.
+        let sustained = over && self.over_last_tick;
+        self.over_last_tick = over;
+        if !sustained {
             return;
         }
         let Some((m, started_s)) = run.motion.current() else {
