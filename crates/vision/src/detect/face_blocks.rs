@@ -58,6 +58,7 @@ pub(super) fn face_candidates(
             side_px: side,
             reach_px: reach,
             z_mm: face.mean_z_mm,
+            top_h_mm: face.mean_h_mm,
             registered: parallax.is_some(),
         },
         expected_area_px: expected_area,

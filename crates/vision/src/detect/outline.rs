@@ -45,6 +45,8 @@ pub(crate) struct FaceMasks<'a> {
     pub reach_px: usize,
     /// Camera depth of the face, mm.
     pub z_mm: f64,
+    /// Height of the face above the board, mm.
+    pub top_h_mm: f64,
     /// Whether the registration at the face's depth is known (the calibration's or the
     /// frame's parallax).
     pub registered: bool,
@@ -82,23 +84,68 @@ pub(crate) fn color_outline(
     let mut mine = own_color(det, frame, bits, masks, color);
     off_board(det, hm, frame, masks, color, &mut mine);
     let (aligned, shift_px, reliable) = align(masks, det, &mine);
-    let grown = morph::dilate(&aligned, ew, eh, 1);
-    let mask: Vec<u8> = mine
-        .iter()
-        .zip(&grown)
-        .map(|(m, g)| u8::from(*m != 0 && *g != 0))
-        .collect();
-    let mask = morph::close(&mask, ew, eh, usize::from(d.close_px / 2));
-    let expected_area = masks.side_px * masks.side_px;
-    let min_area = 0.4 * expected_area;
-    let shapes = if (mask.iter().filter(|m| **m != 0).count() as f64) < min_area {
-        Vec::new()
-    } else if several {
-        pieces(&mask, ebox, masks.side_px, min_area)?
-    } else {
-        // The largest outline is the block.
-        shape_of(&mask, ebox)?.into_iter().collect()
+    let outlines_within = |face: &[u8], grow_px: usize| -> Result<Vec<Shape>, VisionError> {
+        let grown = morph::dilate(face, ew, eh, grow_px);
+        let mask: Vec<u8> = mine
+            .iter()
+            .zip(&grown)
+            .map(|(m, g)| u8::from(*m != 0 && *g != 0))
+            .collect();
+        let mask = morph::close(&mask, ew, eh, usize::from(d.close_px / 2));
+        let expected_area = masks.side_px * masks.side_px;
+        let min_area = 0.4 * expected_area;
+        Ok(
+            if (mask.iter().filter(|m| **m != 0).count() as f64) < min_area {
+                Vec::new()
+            } else if several {
+                pieces(&mask, ebox, masks.side_px, min_area)?
+            } else {
+                // The largest outline is the block.
+                shape_of(&mask, ebox)?.into_iter().collect()
+            },
+        )
     };
+    let mut shapes = outlines_within(&aligned, 1)?;
+    // An outline longer than a face may hold, beyond the top's outer edge, the top of a
+    // block of its own colour below it: the pixel of slack round the face and the closing
+    // join it on, and the centre (taken from the outer edge in, since the side faces
+    // towards the optical axis widen the colour on the inner side) moves out by a few
+    // millimetres; so does the top of the side face the depth camera sees there (it lies
+    // over the lower block's top in the RGB image). Where the registration is known the
+    // aligned face is where the top is: such an outline is taken again from the colour on
+    // the face's top alone, no pixel round it.
+    if masks.registered && shapes.iter().any(|s| too_long(s, masks.side_px)) {
+        let top = top_alone(det, hm, frame, masks, &aligned);
+        let mut tight = outlines_within(&top, 0)?;
+        let longest = |x: &Shape| x.extents_px().iter().copied().fold(0.0, f64::max);
+        let centre = |x: &Shape| [f64::from(x.rect.center.x), f64::from(x.rect.center.y)];
+        let k = &det.calib.intrinsics;
+        // The optical axis, ROI pixels.
+        let axis = [k.cx - f64::from(det.roi.x), k.cy - f64::from(det.roi.y)];
+        for s in &mut shapes {
+            if !too_long(s, masks.side_px) {
+                continue;
+            }
+            let c = centre(s);
+            let off = |x: &Shape| (centre(x)[0] - c[0]).hypot(centre(x)[1] - c[1]);
+            let Some(nearest) =
+                (0..tight.len()).min_by(|a, b| off(&tight[*a]).total_cmp(&off(&tight[*b])))
+            else {
+                continue;
+            };
+            // Only an outline the top alone makes clearly shorter, or whose centre it moves
+            // in from beyond the top's outer edge: otherwise the length was the colour's
+            // blur or a side face, and the outline with the slack shows the edges better.
+            let t = &tight[nearest];
+            let from_axis = [c[0] - axis[0], c[1] - axis[1]];
+            let out_px = ((c[0] - centre(t)[0]) * from_axis[0]
+                + (c[1] - centre(t)[1]) * from_axis[1])
+                / from_axis[0].hypot(from_axis[1]).max(1e-9);
+            if longest(s) - longest(t) > TRIMMED_BY_PX || out_px > LEAKED_OUT_PX {
+                *s = tight.swap_remove(nearest);
+            }
+        }
+    }
     Ok(Outline {
         shapes,
         aligned,
@@ -106,6 +153,54 @@ pub(crate) fn color_outline(
         reliable,
     })
 }
+
+/// The pixels of the aligned face `aligned` no lower than [`TOP_ALONE_BAND`] of a block
+/// under the face's top: its top, without the upper part of the side faces.
+fn top_alone(
+    det: &Detector,
+    hm: &HeightMap,
+    frame: &Frame,
+    masks: &FaceMasks<'_>,
+    aligned: &[u8],
+) -> Vec<u8> {
+    let ebox = masks.ebox;
+    let ew = ebox.width as usize;
+    let lowest = (masks.top_h_mm - TOP_ALONE_BAND * det.colors.detector.block_size_mm) as f32;
+    aligned
+        .iter()
+        .enumerate()
+        .map(|(i, &a)| {
+            let (u, v) = (ebox.x as usize + i % ew, ebox.y as usize + i / ew);
+            u8::from(a != 0 && hm.height_px(det, &frame.depth_raw, u, v, masks.shift) >= lowest)
+        })
+        .collect()
+}
+
+/// How far under a face's top (fraction of a block) its top alone reaches: the depth's noise
+/// on a top, well short of the third of a block the face itself takes in.
+const TOP_ALONE_BAND: f64 = 0.15;
+
+/// Whether `shape` is longer than one face along an edge by more than a colour's blur, and
+/// not long enough to be a row of two.
+fn too_long(shape: &Shape, side_px: f64) -> bool {
+    shape
+        .extents_px()
+        .iter()
+        .any(|e| *e > side_px + LONGER_BY_PX && *e < MIN_ROW_FACES * side_px)
+}
+
+/// An outline this many pixels longer than a face along an edge holds more than its block.
+const LONGER_BY_PX: f64 = 2.5;
+
+/// How much shorter the top alone must make an outline for it to be taken instead, pixels.
+const TRIMMED_BY_PX: f64 = 2.5;
+
+/// How far further out from the optical axis than the top alone an outline's centre may lie
+/// before it has taken on colour beyond the top's outer edge, pixels.
+const LEAKED_OUT_PX: f64 = 0.75;
+
+/// An outline this many faces long is a row of blocks (see `pieces`), not one too long.
+const MIN_ROW_FACES: f64 = 1.6;
 
 /// The window's pixels of `color` that are not much brighter than the block's top face.
 fn own_color(
