@@ -18,6 +18,11 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Gap between neighbours' faces along the line, mm (the referee allows 10).
 pub const GAP_MM: f64 = 3.0;
+/// The widest gap to a neighbour put down before that a block newly seen in its slot may
+/// leave, mm: the referee allows 10, and both blocks are seen up to a millimetre or so off.
+/// A block that landed farther (a loaded arm puts a block down a few millimetres off now
+/// and then) is placed again while its neighbours are still easy to reach.
+pub const MAX_SEEN_GAP_MM: f64 = 8.0;
 /// Distances of the line from the base axis to try, mm: close enough to the base that even
 /// the end slots can be reached pointing down (nearer than 85 mm the elbow runs out of
 /// bend). A farther line is built too, its end slots put down tilted, when blocks stand in
@@ -183,6 +188,7 @@ impl TaskLogic for LineUp {
             // A block that landed a few millimetres towards a neighbour's place would have
             // that neighbour put down on its edge.
             s.min_gap_mm = Some(GAP_MM);
+            s.bottom_max_gap_mm = Some(MAX_SEEN_GAP_MM);
             s.spread_along_line = true;
             self.goal = Some(s);
         }
@@ -290,5 +296,67 @@ mod tests {
             assert_eq!(slots[0].color, Some(BlockColour::Black));
             assert_eq!(slots[7].color, Some(BlockColour::Pink));
         }
+    }
+
+    #[test]
+    fn a_block_that_landed_with_too_wide_a_gap_to_its_neighbour_is_placed_again() {
+        // The line's blocks far out all round, then two of them put down in neighbouring
+        // slots, the second a few millimetres too far along the line (within the slot's
+        // own tolerance, but leaving a gap the referee would be near failing).
+        let far = |k: usize| {
+            let a = k as f64 * 0.78 + 0.2;
+            (250.0 * a.cos(), 250.0 * a.sin())
+        };
+        let block = |color: BlockColour, (x_mm, y_mm): (f64, f64), yaw_rad: f64| SeenBlock {
+            color,
+            x_mm,
+            y_mm,
+            top_z_mm: BLOCK_MM,
+            yaw_rad,
+            level: 1,
+            confidence: 1.0,
+        };
+        let start: Vec<SeenBlock> = BlockColour::ALL
+            .iter()
+            .enumerate()
+            .map(|(k, c)| block(*c, far(k), 0.0))
+            .collect();
+        let look = |blocks: &[SeenBlock]| Percept {
+            time_s: 0.0,
+            blocks: blocks.to_vec(),
+        };
+        let with_gap = |extra_mm: f64| {
+            let mut task = LineUp::default();
+            task.next_move(&look(&start)).unwrap();
+            let slots = task.goal.as_ref().unwrap().slots.clone();
+            // Two neighbouring slots in the line's middle (pointed down at, square to it).
+            let (a, b) = (&slots[3], &slots[4]);
+            let along = ((b.x_mm - a.x_mm), (b.y_mm - a.y_mm));
+            let n = along.0.hypot(along.1);
+            let mut blocks = start.clone();
+            let ia = blocks
+                .iter()
+                .position(|x| Some(x.color) == a.color)
+                .unwrap();
+            blocks[ia] = block(a.color.unwrap(), (a.x_mm, a.y_mm), a.yaw_rad.unwrap());
+            task.next_move(&look(&blocks)).unwrap();
+            let ib = blocks
+                .iter()
+                .position(|x| Some(x.color) == b.color)
+                .unwrap();
+            let off = (
+                b.x_mm + along.0 / n * extra_mm,
+                b.y_mm + along.1 / n * extra_mm,
+            );
+            blocks[ib] = block(b.color.unwrap(), off, b.yaw_rad.unwrap());
+            let mv = task.next_move(&look(&blocks)).unwrap().unwrap();
+            (mv, b.color.unwrap())
+        };
+        // 2.5 mm too far: a 5.5 mm gap, fine; the task goes on with another block.
+        let (mv, b) = with_gap(2.5);
+        assert_ne!(mv.pick.color, b, "{}", mv.purpose);
+        // 5.5 mm too far: an 8.5 mm gap, put right.
+        let (mv, b) = with_gap(5.5);
+        assert_eq!(mv.pick.color, b, "{}", mv.purpose);
     }
 }
