@@ -9,7 +9,7 @@ shoulder that holds a little off its goal. Exits 1 on the first failure.
 import sys
 import time
 
-from dynamixel_sdk import COMM_SUCCESS, PacketHandler, PortHandler
+from dynamixel_sdk import COMM_RX_TIMEOUT, COMM_SUCCESS, PacketHandler, PortHandler
 
 PORT = sys.argv[1]
 
@@ -26,6 +26,25 @@ def check(result, error, what, ph):
         fail(f"{what}: servo error {ph.getRxPacketError(error)}")
 
 
+# A status that never came (a busy machine can hold the simulator's answer past the SDK's
+# 34 ms wait, or split a packet on the pseudo-terminal) is asked for again, as a script on a
+# real bench would; this test is about the loads, the line's timing has tests of its own.
+TRIES = 3
+retries = 0
+
+
+def txrx(call, *args):
+    global retries
+    for attempt in range(TRIES):
+        out = call(port, *args)
+        result = out[-2]
+        if result != COMM_RX_TIMEOUT or attempt == TRIES - 1:
+            return out
+        retries += 1
+        time.sleep(0.05)
+    return out
+
+
 port = PortHandler(PORT)
 if not port.openPort() or not port.setBaudRate(1_000_000):
     fail(f"cannot open {PORT}")
@@ -33,7 +52,7 @@ p1 = PacketHandler(1.0)
 
 
 def load_of(dxl_id):
-    value, result, error = p1.read2ByteTxRx(port, dxl_id, 40)
+    value, result, error = txrx(p1.read2ByteTxRx, dxl_id, 40)
     check(result, error, f"read present load of ID {dxl_id}", p1)
     magnitude = value & 0x3FF
     return -magnitude if value & 0x400 else magnitude
@@ -41,7 +60,7 @@ def load_of(dxl_id):
 
 # Upright: gravity is on the axes, the shoulder carries next to nothing.
 for dxl_id in (1, 2, 3, 4):
-    result, error = p1.write1ByteTxRx(port, dxl_id, 24, 1)
+    result, error = txrx(p1.write1ByteTxRx, dxl_id, 24, 1)
     check(result, error, f"torque on ID {dxl_id}", p1)
 time.sleep(0.5)
 upright = load_of(2)
@@ -49,14 +68,14 @@ upright = load_of(2)
 # Shoulder leaned 60 degrees (683 ticks of 0.088 deg), elbow 30 more (102 ticks of 0.29 deg).
 goals = {2: 2048 + 683, 3: 512 + 102}
 for dxl_id, g in goals.items():
-    result, error = p1.write2ByteTxRx(port, dxl_id, 30, g)
+    result, error = txrx(p1.write2ByteTxRx, dxl_id, 30, g)
     check(result, error, f"goal of ID {dxl_id}", p1)
 time.sleep(2.0)
 leaning = load_of(2)
-pos, result, error = p1.read2ByteTxRx(port, 2, 36)
+pos, result, error = txrx(p1.read2ByteTxRx, 2, 36)
 check(result, error, "read present position of ID 2", p1)
 print(f"ok: shoulder load {upright} upright, {leaning} leaning out (0.1 % units); "
-      f"at {pos}, goal {goals[2]}")
+      f"at {pos}, goal {goals[2]}; {retries} status(es) asked for again")
 if abs(leaning) < 40 or abs(leaning) <= abs(upright) + 30:
     fail(f"the shoulder reaching out reads a load of {leaning} (upright {upright})")
 # Leaning to larger angles, gravity pulls the same way: the motor pushes back, towards the
