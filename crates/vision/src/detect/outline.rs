@@ -19,7 +19,7 @@ use super::Detector;
 use super::geometry::{Shape, shape_of};
 use super::height::HeightMap;
 use super::morph;
-use super::pieces::pieces;
+use super::pieces::{MIN_ROW_LENGTH_FACES, pieces};
 use super::shift_match::ShiftMatch;
 use crate::VisionError;
 use crate::colors::BlockColour;
@@ -186,7 +186,7 @@ fn too_long(shape: &Shape, side_px: f64) -> bool {
     shape
         .extents_px()
         .iter()
-        .any(|e| *e > side_px + LONGER_BY_PX && *e < MIN_ROW_FACES * side_px)
+        .any(|e| *e > side_px + LONGER_BY_PX && *e < MIN_ROW_LENGTH_FACES * side_px)
 }
 
 /// An outline this many pixels longer than a face along an edge holds more than its block.
@@ -198,9 +198,6 @@ const TRIMMED_BY_PX: f64 = 2.5;
 /// How far further out from the optical axis than the top alone an outline's centre may lie
 /// before it has taken on colour beyond the top's outer edge, pixels.
 const LEAKED_OUT_PX: f64 = 0.75;
-
-/// An outline this many faces long is a row of blocks (see `pieces`), not one too long.
-const MIN_ROW_FACES: f64 = 1.6;
 
 /// The window's pixels of `color` that are not much brighter than the block's top face.
 fn own_color(

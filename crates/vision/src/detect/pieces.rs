@@ -14,7 +14,7 @@ use opencv::prelude::*;
 /// A region at most this many faces wide across a row (side faces and blur widen it).
 const MAX_ROW_WIDTH_FACES: f64 = 1.35;
 /// A region at least this many faces long is a row of touching blocks.
-const MIN_ROW_LENGTH_FACES: f64 = 1.6;
+pub(crate) const MIN_ROW_LENGTH_FACES: f64 = 1.6;
 /// The most blocks one region is cut into.
 const MAX_ROW_BLOCKS: usize = 6;
 
