@@ -34,7 +34,7 @@ pub(crate) fn pieces(
         if shape.area_px < min_area_px {
             continue;
         }
-        let cut = cut_row(&region, ebox, &shape, side_px)?;
+        let cut = cut_row(&region, ebox, &shape, side_px, min_area_px)?;
         if cut.is_empty() {
             out.push(shape);
         } else {
@@ -79,12 +79,16 @@ fn regions(mask: &[u8], ebox: Rect) -> Result<Vec<Vec<u8>>, VisionError> {
 }
 
 /// A region as long as `k` faces and one face wide, cut across its length into `k` equal
-/// blocks; nothing when it is not such a row.
+/// blocks, each holding at least `min_area_px` of the colour; nothing when it is not such a
+/// row. A piece with less is no block: the colour there is a sliver (of a block below seen
+/// between two above, or of a side face) that made the region long, and a block made of it
+/// would be a block where there is none.
 fn cut_row(
     region: &[u8],
     ebox: Rect,
     shape: &Shape,
     side_px: f64,
+    min_area_px: f64,
 ) -> Result<Vec<Shape>, VisionError> {
     let ext = shape.extents_px();
     let (long, wide) = if ext[0] >= ext[1] {
@@ -126,7 +130,9 @@ fn cut_row(
                 u8::from(m != 0 && t >= a && t < b)
             })
             .collect();
-        if let Some(s) = shape_of(&piece, ebox)? {
+        if let Some(s) = shape_of(&piece, ebox)?
+            && s.area_px >= min_area_px
+        {
             out.push(s);
         }
     }
@@ -196,6 +202,36 @@ mod tests {
                 "{e:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_row_whose_second_face_is_a_sliver_is_one_block_not_two() {
+        let (w, h) = (120, 40);
+        // One 23 px face and, joined to it, a sparse comb of colour another face long (a
+        // block below seen between the blocks above it): the region is two faces long.
+        let mut rects = vec![(10, 8, 33, 31)];
+        for k in 0..6 {
+            rects.push((33 + 4 * k, 8, 34 + 4 * k, 31));
+        }
+        rects.push((33, 18, 56, 20));
+        let m = mask_with(w, h, &rects);
+        let ebox = Rect::new(0, 0, w as i32, h as i32);
+        let min_area = 0.4 * 23.0 * 23.0;
+        let got = pieces(&m, ebox, 23.0, min_area).unwrap();
+        assert_eq!(
+            got.len(),
+            1,
+            "{:?}",
+            got.iter()
+                .map(|s| (centre(s), s.area_px))
+                .collect::<Vec<_>>()
+        );
+        assert!(got[0].area_px >= min_area, "{}", got[0].area_px);
+        assert!(
+            (centre(&got[0])[0] - 21.0).abs() < 1.5,
+            "{:?}",
+            centre(&got[0])
+        );
     }
 
     #[test]
