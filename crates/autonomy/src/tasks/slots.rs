@@ -413,17 +413,19 @@ impl Structure {
                 // seen with a low confidence a few millimetres off where it stands: seen that
                 // near where it stood before, it is the same block, not moved (else a block
                 // rightly put down is taken out again, and the levels on it with it). So is
-                // a block with blocks on it, however surely seen: it cannot have gone far
-                // without them, and beside the base, where the arm at the look pose hides
-                // part of it, a look sees its visible part ten millimetres off.
+                // a block with blocks on it, however surely seen, and it keeps where it was
+                // known to stand even where the look fits its slot: it cannot have gone far
+                // without them, and the look sees only the part of its top they leave
+                // uncovered (of a block of its own colour on it, the camera cannot tell
+                // where one ends), centred up to ten millimetres off. Its slot's record must
+                // not follow that: the slots above and beside it are placed from it.
                 let unmoved = before.get(i).copied().flatten().filter(|f| {
                     let covered = self.covered(i, &before)
                         || p.blocks
                             .iter()
                             .any(|o| o.level > level && o.distance_xy(f.x_mm, f.y_mm) < BLOCK_MM);
-                    !fits
-                        && f.color == b.color
-                        && (b.confidence < UNSURE_CONFIDENCE || covered)
+                    f.color == b.color
+                        && (covered || (!fits && b.confidence < UNSURE_CONFIDENCE))
                         && b.distance_xy(f.x_mm, f.y_mm) < UNSURE_DRIFT_MM
                 });
                 // A block newly in a bottom-row slot must keep its gaps too (checked only
@@ -1100,6 +1102,35 @@ mod tests {
         top.x_mm += 10.0;
         s.observe(&look(blocks));
         assert_eq!(s.progress(), (20, 21));
+    }
+
+    #[test]
+    fn a_block_covered_by_one_of_its_colour_keeps_where_it_stood_though_seen_off_within_its_slot() {
+        let mut s = wall();
+        let row: Vec<SeenBlock> = [285.0, 245.0, 205.0, 165.0, 125.0, 85.0]
+            .iter()
+            .map(|&x| seen(BlockColour::Blue, x, 0.0, 1))
+            .collect();
+        let mut blocks = row.clone();
+        blocks.push(seen(BlockColour::Red, 265.0, 0.0, 2));
+        blocks.push(seen(BlockColour::Yellow, 225.0, 0.0, 2));
+        s.observe(&look(blocks));
+        assert_eq!(s.progress().0, 8);
+        let next_along = |s: &Structure| s.target_xy(8).0;
+        assert!((next_along(&s) - 185.0).abs() < 0.5, "{}", next_along(&s));
+        // A yellow block put down on the outer two: the camera cannot tell where one yellow
+        // top ends, and sees the yellow below by its uncovered part, 5 mm inwards (still
+        // within its slot's tolerance).
+        let mut blocks = row;
+        blocks.push(seen(BlockColour::Red, 265.0, 0.0, 2));
+        blocks.push(seen(BlockColour::Yellow, 220.0, 0.0, 2));
+        blocks.push(seen(BlockColour::Yellow, 245.0, 0.0, 3));
+        s.observe(&look(blocks));
+        assert_eq!(s.progress().0, 9);
+        let kept = s.filled[7].unwrap();
+        assert!((kept.x_mm - 225.0).abs() < 0.5, "{kept:?}");
+        // The slot beside it keeps its gap to where the block stands, not to where it showed.
+        assert!((next_along(&s) - 185.0).abs() < 0.5, "{}", next_along(&s));
     }
 
     #[test]
