@@ -125,6 +125,9 @@ pub(super) struct Run {
     pub percept: Option<Percept>,
     /// Grasps tried on the block being moved since one was last held.
     pub attempts_on_block: u32,
+    /// Of those, the grasps whose closing fingers pushed the arm (see
+    /// [`MovePlanner::pushed_on_block`]).
+    pub pushed_on_block: u32,
     /// Blocks moved aside in a row to clear the way for the task's next move.
     pub clearings: u32,
     pub counts: RunCounts,
@@ -158,6 +161,7 @@ impl Run {
             plan: None,
             percept: None,
             attempts_on_block: 0,
+            pushed_on_block: 0,
             clearings: 0,
             counts: RunCounts::default(),
             log: Vec::new(),
@@ -180,6 +184,7 @@ impl Run {
             percept: self.percept.as_ref(),
             clearings: self.clearings,
             attempts_on_block: self.attempts_on_block,
+            pushed_on_block: self.pushed_on_block,
             from_rad: self.last_goal,
         }
     }

@@ -320,6 +320,53 @@ fn a_grasp_that_failed_is_tried_next_across_the_other_faces_and_the_third_failur
 }
 
 #[test]
+fn fingers_that_pushed_the_arm_while_closing_take_the_block_higher_next_time() {
+    use super::phases::Grasp;
+    let (mut run, mv) = red_block_to_move_aside();
+    let grasp_above_mm =
+        |run: &TaskRun| plan_of(run, &mv).unwrap().pick.at.tip_mm.z - mv.pick.centre_z_mm();
+    assert!(
+        grasp_above_mm(&run).abs() < 1e-6,
+        "{}",
+        grasp_above_mm(&run)
+    );
+    run.run.plan = Some(plan_of(&run, &mv).unwrap());
+    // Closing, the fingers meet the board or the block below: the elbow strains.
+    let push = |run: &mut TaskRun, now_s: f64| {
+        let mut t = telemetry_at_rest();
+        t.joints[Joint::Elbow.index()].load_frac = 1.0;
+        run.phase = Phase::Grasp(Grasp::after(false));
+        let mut out = TickOut::default();
+        run.advance(
+            Tick {
+                now_s,
+                telemetry: &t,
+                percept: None,
+                camera_error: None,
+            },
+            &mut out,
+        )
+        .unwrap();
+    };
+    push(&mut run, 1.0);
+    assert_eq!(run.state(), State::Detect, "opened and looking again");
+    assert!(
+        (grasp_above_mm(&run) - 6.0).abs() < 1e-6,
+        "{}",
+        grasp_above_mm(&run)
+    );
+    push(&mut run, 2.0);
+    assert!(
+        (grasp_above_mm(&run) - 12.0).abs() < 1e-6,
+        "{}",
+        grasp_above_mm(&run)
+    );
+    // A grasp that fails otherwise does not raise it further; another block starts low.
+    run.run.pushed_on_block = 0;
+    assert!(grasp_above_mm(&run).abs() < 1e-6);
+}
+
+#[test]
 fn a_block_held_gives_the_next_block_of_its_colour_all_its_attempts() {
     let (mut run, mv) = red_block_to_move_aside();
     run.run.plan = Some(plan_of(&run, &mv).unwrap());
@@ -639,4 +686,32 @@ fn the_arm_holds_still_while_the_fingers_open_on_the_block_it_carried() {
         }
         assert_eq!(target_rad[Joint::Grip.index()], let_go[Joint::Grip.index()]);
     }
+}
+
+#[test]
+fn a_block_far_out_is_relayed_no_farther_than_a_loaded_arm_takes_it_again() {
+    // 250 mm out the spots nearest the block lie as far out, where a stretched arm on bench
+    // servos sags most: no relay spot is offered there.
+    let mut run = pyramid_run();
+    let pick = SeenBlock::exact(BlockColour::Red, 0.0, -250.0, 1, 0.0);
+    let percept = Percept {
+        time_s: 0.0,
+        blocks: vec![pick],
+    };
+    run.run.percept = Some(percept.clone());
+    let mv = Move {
+        pick,
+        place: wall_place(160.0, 5),
+        purpose: "red to level 5".into(),
+    };
+    let spots = run.run.planning().relay_spots(&mv, &percept);
+    assert!(spots.len() > 100, "{} spots", spots.len());
+    let farthest = spots
+        .iter()
+        .map(|&(_, x, y)| x.hypot(y))
+        .fold(0.0, f64::max);
+    assert!(
+        farthest <= super::planning::RELAY_MAX_RADIUS_MM,
+        "{farthest:.0} mm out"
+    );
 }

@@ -29,6 +29,7 @@ impl CheckGrasp {
         if held {
             // Another block of its colour starts with all its attempts.
             run.attempts_on_block = 0;
+            run.pushed_on_block = 0;
             run.holding = true;
             Go::to(
                 Phase::Lift(Lift::after(self.stopped_short)),

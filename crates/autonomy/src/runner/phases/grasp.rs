@@ -33,6 +33,7 @@ impl Grasp {
         if load >= run.cfg.grasp.contact_load {
             run.grip = Grip::Open;
             run.hold(out);
+            run.pushed_on_block += 1;
             return Some(run.failed_grasp(
                 format!(
                     "closing the fingers pushed the arm ({joint} load {:.0} %): opened them, look again",

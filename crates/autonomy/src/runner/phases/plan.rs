@@ -57,6 +57,7 @@ pub(super) fn tick(run: &mut Run) -> Result<Option<Go>, RunError> {
                         .is_some_and(|p| p.mv.pick.color == mv.pick.color);
                     if !same_block {
                         run.attempts_on_block = 0;
+                        run.pushed_on_block = 0;
                     }
                     let purpose = plan.mv.purpose.clone();
                     run.plan = Some(plan);

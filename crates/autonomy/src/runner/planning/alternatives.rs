@@ -15,6 +15,12 @@ use super::{
     place_pitch_order,
 };
 
+/// How far from the base axis a relay spot may lie at most, mm. Farther out a loaded arm,
+/// stretched and tilted, sags most and its servos have the least torque to spare: on bench
+/// servos a block relayed 264 mm out could not be picked up again (the fingers pushed the arm
+/// on three tries), where the arm puts it down and takes it again nearer in without trouble.
+pub(in crate::runner) const RELAY_MAX_RADIUS_MM: f64 = 240.0;
+
 impl MovePlanner<'_> {
     /// A plan for `mv` or, when every way to its block or place is blocked or out of reach,
     /// for one of the task's alternatives (another block that does as well), straight or by
@@ -100,11 +106,15 @@ impl MovePlanner<'_> {
     /// Free spots on rings round the base (100 to 285 mm out, every 25 mm along each) where
     /// block `mv.pick` could be put down, with their distance from it: not straight behind
     /// the base, not on the goal's reserved ground.
-    fn relay_spots(&self, mv: &Move, percept: &Percept) -> Vec<(f64, f64, f64)> {
+    pub(in crate::runner) fn relay_spots(
+        &self,
+        mv: &Move,
+        percept: &Percept,
+    ) -> Vec<(f64, f64, f64)> {
         let b = mv.pick;
         let mut r = 100.0;
         let mut candidates = Vec::new();
-        while r <= 285.0 {
+        while r <= RELAY_MAX_RADIUS_MM {
             let n = ((2.0 * std::f64::consts::PI * r) / 25.0).ceil() as usize;
             for k in 0..n {
                 let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;

@@ -12,6 +12,9 @@ mod clear_way;
 mod move_plan;
 mod reach;
 
+#[cfg(test)]
+pub(in crate::runner) use alternatives::RELAY_MAX_RADIUS_MM;
+
 use crate::config::AutonomyConfig;
 use crate::scene::Percept;
 use crate::tasks::TaskLogic;
@@ -34,6 +37,11 @@ pub(in crate::runner) struct MovePlanner<'a> {
     pub clearings: u32,
     /// Grasps tried on the block being moved since one was last held.
     pub attempts_on_block: u32,
+    /// Of those, the grasps whose closing fingers pushed the arm: the fingers reached
+    /// lower than planned (a loaded arm sags; far out, more than its model says) and met the
+    /// board or the block below, or wedged on an edge. Each such grasp takes the block one
+    /// step of [`GRASP_ABOVE_CENTRE_MM`] higher first.
+    pub pushed_on_block: u32,
     /// Where the arm was last sent: the rest pose the solutions start from.
     pub from_rad: JointVector,
 }
@@ -76,6 +84,17 @@ pub(in crate::runner) const PLANS_TO_CLEAR_THE_WAY: u32 = 80;
 /// arm cannot bring the tip down to a block's centre, and takes it higher (the fingers still
 /// reach well down its sides).
 pub(in crate::runner) const GRASP_ABOVE_CENTRE_MM: [f64; 3] = [0.0, 6.0, 12.0];
+
+/// The heights of [`GRASP_ABOVE_CENTRE_MM`] in the order tried after `pushed` grasps whose
+/// fingers pushed the arm: from the one `pushed` steps up, higher ones next, then the lower
+/// ones, highest first (a block that can only be reached low is still tried there).
+pub(in crate::runner) fn grasp_heights_mm(pushed: u32) -> Vec<f64> {
+    let n = GRASP_ABOVE_CENTRE_MM.len();
+    let from = (pushed as usize).min(n - 1);
+    let mut order: Vec<f64> = GRASP_ABOVE_CENTRE_MM[from..].to_vec();
+    order.extend(GRASP_ABOVE_CENTRE_MM[..from].iter().rev());
+    order
+}
 
 /// At most this many blocks are tried by way of a relay for one step (see
 /// [`MovePlanner::plan_with_alternatives`]).

@@ -14,8 +14,8 @@ use nalgebra::Vector3;
 use super::super::geometry::{block_name, grip_offset_rad, place_name, tool_rotation};
 use super::super::run::Plan;
 use super::{
-    GRASP_ABOVE_CENTRE_MM, MAX_LANDING_YAW_ERR_RAD, MovePlanner, PICK_PITCHES_DEG, PlanBudget,
-    SUPPORT_TOP_SLACK_MM, place_pitch_order,
+    MAX_LANDING_YAW_ERR_RAD, MovePlanner, PICK_PITCHES_DEG, PlanBudget, SUPPORT_TOP_SLACK_MM,
+    grasp_heights_mm, place_pitch_order,
 };
 
 impl MovePlanner<'_> {
@@ -64,7 +64,7 @@ impl MovePlanner<'_> {
         // the block a little above its centre instead (the fingers still reach well down its
         // sides), and the block then hangs that much below the tip.
         let order = place_pitch_order(&mv.place.pitches_deg);
-        for grasp_above_mm in GRASP_ABOVE_CENTRE_MM {
+        for grasp_above_mm in grasp_heights_mm(self.pushed_on_block) {
             for &place_pitch in &order {
                 let Some(pick) = search.pick(grasp_above_mm, place_pitch, &mut found) else {
                     continue;
