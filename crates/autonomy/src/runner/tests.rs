@@ -331,31 +331,45 @@ fn fingers_that_pushed_the_arm_while_closing_take_the_block_higher_next_time() {
         grasp_above_mm(&run)
     );
     run.run.plan = Some(plan_of(&run, &mv).unwrap());
-    // Closing, the fingers meet the board or the block below: the elbow strains.
-    let push = |run: &mut TaskRun, now_s: f64| {
-        let mut t = telemetry_at_rest();
-        t.joints[Joint::Elbow.index()].load_frac = 1.0;
+    // Closing, the fingers wedge on the block: the elbow strains, for `ticks` ticks running,
+    // then (if still closing) reads as before.
+    let push = |run: &mut TaskRun, now_s: f64, ticks: usize| {
         run.phase = Phase::Grasp(Grasp::after(false));
-        let mut out = TickOut::default();
-        run.advance(
-            Tick {
-                now_s,
-                telemetry: &t,
-                percept: None,
-                camera_error: None,
-            },
-            &mut out,
-        )
-        .unwrap();
+        for k in 0..=ticks {
+            if run.state() != State::Grasp {
+                break;
+            }
+            let mut t = telemetry_at_rest();
+            if k < ticks {
+                t.joints[Joint::Elbow.index()].load_frac = 1.0;
+                t.joints[Joint::Grip.index()].speed_rad_s = 0.5;
+            }
+            let mut out = TickOut::default();
+            run.advance(
+                Tick {
+                    now_s: now_s + 0.01 * k as f64,
+                    telemetry: &t,
+                    percept: None,
+                    camera_error: None,
+                },
+                &mut out,
+            )
+            .unwrap();
+        }
     };
-    push(&mut run, 1.0);
+    // A knock of two ticks (the fingers squaring a block that stood turned a little) is no
+    // wedge: the fingers go on closing, and settled, the grasp is checked.
+    push(&mut run, 0.5, 2);
+    assert_eq!(run.state(), State::CheckGrasp, "not opened");
+    assert_eq!(run.run.pushed_on_block, 0);
+    push(&mut run, 1.0, 3);
     assert_eq!(run.state(), State::Detect, "opened and looking again");
     assert!(
         (grasp_above_mm(&run) - 6.0).abs() < 1e-6,
         "{}",
         grasp_above_mm(&run)
     );
-    push(&mut run, 2.0);
+    push(&mut run, 2.0, 3);
     assert!(
         (grasp_above_mm(&run) - 12.0).abs() < 1e-6,
         "{}",

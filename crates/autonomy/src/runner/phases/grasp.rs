@@ -13,12 +13,23 @@ use super::super::run::{Grip, Run};
 pub(in crate::runner) struct Grasp {
     /// The descent stopped short of the block (it touched something on the way down).
     stopped_short: bool,
+    /// Ticks in a row that read a contact's load so far.
+    pushed_ticks: u32,
 }
+
+/// Ticks in a row a contact's load must last before the grasp counts as wedged: fingers
+/// squaring a block that stood turned a little (the roll servo's dead band and play) knock
+/// the arm for a tick; a wedged block pushes tick after tick. Well inside the tenth of a
+/// second a stalled servo takes to trip its overload alarm.
+const PUSHED_TICKS: u32 = 3;
 
 impl Grasp {
     /// Closing the fingers where a descent ended (`stopped_short` of the block).
     pub fn after(stopped_short: bool) -> Self {
-        Grasp { stopped_short }
+        Grasp {
+            stopped_short,
+            pushed_ticks: 0,
+        }
     }
 
     pub(super) fn tick(&mut self, run: &mut Run, tick: &Tick<'_>, out: &mut TickOut) -> Option<Go> {
@@ -30,7 +41,12 @@ impl Grasp {
         // Held against a wedged block the servos trip in a tenth of a second: open the
         // fingers again and look.
         let (joint, load) = run.heaviest_contact(t);
-        if load >= run.cfg.grasp.contact_load {
+        self.pushed_ticks = if load >= run.cfg.grasp.contact_load {
+            self.pushed_ticks + 1
+        } else {
+            0
+        };
+        if self.pushed_ticks >= PUSHED_TICKS {
             run.grip = Grip::Open;
             run.hold(out);
             run.pushed_on_block += 1;
