@@ -43,6 +43,9 @@ pub struct Slot {
 /// Below this detector confidence a block's seen centre may be off by a few millimetres
 /// (a face of a row of touching blocks, split by colour).
 const UNSURE_CONFIDENCE: f64 = 0.5;
+/// The least room beyond a block's width left between two blocks with an empty slot between
+/// them, mm (see [`Structure::leaves_room`]).
+const MIN_ROOM_SLACK_MM: f64 = 1.0;
 /// How far from where it stood a block seen that unsurely still counts as not moved, mm.
 const UNSURE_DRIFT_MM: f64 = 12.0;
 /// A block left where it stood (see [`Structure::leave_where_it_is`]) seen this near its
@@ -302,6 +305,31 @@ impl Structure {
             .all(|f| b.distance_xy(f.x_mm, f.y_mm) - BLOCK_MM <= max_gap)
     }
 
+    /// Whether block `b` in bottom-row slot `i` of a structure filled in any order leaves room
+    /// for a block in each empty neighbouring slot whose other neighbour is down already (a
+    /// line's last slots): a block and [`MIN_ROOM_SLACK_MM`] between the two. Each block lands
+    /// a millimetre or two off, and along a line the errors add up where they meet: the
+    /// last block would find no room between its neighbours.
+    fn leaves_room(&self, i: usize, b: &SeenBlock) -> bool {
+        let Some(gap) = self.min_gap_mm else {
+            return true;
+        };
+        if !self.any_order || self.slots[i].level != 1 {
+            return true;
+        }
+        let spacing = BLOCK_MM + gap;
+        let level = self.slots[i].level;
+        let on_level = |j: usize| j != i && self.slots[j].level == level;
+        (0..self.slots.len())
+            .filter(|&j| on_level(j) && self.filled[j].is_none() && self.adjacent(i, j, spacing))
+            .all(|j| {
+                (0..self.slots.len())
+                    .filter(|&k| on_level(k) && k != j && self.adjacent(j, k, spacing))
+                    .filter_map(|k| self.filled[k])
+                    .all(|f| b.distance_xy(f.x_mm, f.y_mm) >= 2.0 * BLOCK_MM + MIN_ROOM_SLACK_MM)
+            })
+    }
+
     /// How close a block must be to a slot on `level` to count as in it, mm.
     fn tol_for(&self, level: u8) -> f64 {
         match self.bottom_tol_mm {
@@ -430,7 +458,8 @@ impl Structure {
                 });
                 // A block newly in a bottom-row slot must keep its gaps too (checked only
                 // then: a neighbour seen a millimetre further later does not take it out).
-                let fits = fits && (before[i].is_some() || self.within_gaps(i, b));
+                let fits = fits
+                    && (before[i].is_some() || (self.within_gaps(i, b) && self.leaves_room(i, b)));
                 self.filled[i] = unmoved.or_else(|| {
                     fits.then_some(Filled {
                         x_mm: b.x_mm,
@@ -1295,6 +1324,39 @@ mod tests {
         ]));
         let (x, y) = s.target_xy(1);
         assert!((x - 90.0).abs() < 1e-9 && (y - 1.0).abs() < 1e-9, "{x} {y}");
+    }
+
+    #[test]
+    fn a_line_block_that_leaves_its_last_neighbour_no_room_is_placed_again() {
+        // Three slots of a line along y, 41 mm apart (3 mm gaps): both ends down, 3 mm in
+        // from their places between them the middle one has 76 mm, a block and no gap.
+        let colors = [BlockColour::Red, BlockColour::Green, BlockColour::Blue].map(Some);
+        let slots = line_along_y(&[-41.0, 0.0, 41.0], &colors);
+        let mut s = Structure::new(slots, 6.0);
+        s.any_order = true;
+        s.min_gap_mm = Some(3.0);
+        s.observe(&look(vec![seen(BlockColour::Red, 90.0, -41.0, 1)]));
+        assert_eq!(s.progress().0, 1);
+        s.observe(&look(vec![
+            seen(BlockColour::Red, 90.0, -41.0, 1),
+            seen(BlockColour::Blue, 90.0, 35.0, 1),
+        ]));
+        assert_eq!(s.progress().0, 1, "the blue one does not count as in place");
+        let mv = s
+            .next_move(&look(vec![
+                seen(BlockColour::Red, 90.0, -41.0, 1),
+                seen(BlockColour::Blue, 90.0, 35.0, 1),
+                seen(BlockColour::Green, -100.0, 150.0, 1),
+            ]))
+            .unwrap()
+            .unwrap();
+        assert_eq!(mv.pick.color, BlockColour::Blue, "{}", mv.purpose);
+        // Landed 2 mm in instead, it leaves 78 mm: room enough.
+        s.observe(&look(vec![
+            seen(BlockColour::Red, 90.0, -41.0, 1),
+            seen(BlockColour::Blue, 90.0, 39.0, 1),
+        ]));
+        assert_eq!(s.progress().0, 2);
     }
 
     #[test]
