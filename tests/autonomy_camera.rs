@@ -296,15 +296,16 @@ fn the_last_block_beside_the_base_is_found_leaning_aside_before_giving_up() {
     assert!(o.report.success, "{:?}\n{log:#?}", o.report.abort_reason);
 }
 
-/// On task 4's board 2 the arm, swinging to pick a relayed block up again, runs into a
-/// block: on the way (the move stops and backs off the way it came) or, as the arm settles
-/// faster at the end of a move, just as it gets above the block, so that its descent starts
-/// pressed. Either way it backs off before the servos stall (they tripped their overload
-/// alarm 20 ms after a descent that went on to grasp there touched; a descent pressed at
-/// the top of its line now lifts straight up first).
+/// A move that runs into a block stops before the servos stall: on the way (the move stops
+/// and backs off the way it came), at the top of a descent that starts pressed (it lifts
+/// straight up first), or on the way down (it grasps or lets go where it touched). Stalled,
+/// the servos trip their overload alarm within a tenth of a second. Task 4's board 2 once
+/// ran into a block picking a relayed block up again; since relays stay within 240 mm of
+/// the base it no longer does. On board 11 the descent to a block relayed nearer the base
+/// touches 4 mm early (shoulder load 100 %) and the fingers close there.
 #[test]
 fn a_move_that_runs_into_a_block_backs_off_before_a_servo_trips() {
-    let (o, log) = run_logged(TaskId::StackHigh, 2, 30.0);
+    let (o, log) = run_logged(TaskId::StackHigh, 11, 60.0);
     assert!(
         log.iter()
             .any(|t| t.contains("on the way to the block") || t.contains("mm early")),

@@ -309,8 +309,10 @@ impl Structure {
     /// for a block in each empty neighbouring slot whose other neighbour is down already (a
     /// line's last slots): a block and [`MIN_ROOM_SLACK_MM`] between the two. Each block lands
     /// a millimetre or two off, and along a line the errors add up where they meet: the
-    /// last block would find no room between its neighbours.
-    fn leaves_room(&self, i: usize, b: &SeenBlock) -> bool {
+    /// last block would find no room between its neighbours. The neighbour is taken where
+    /// look `p` shows it (a block of its colour near where it was known to stand), else
+    /// where it was known to stand: its slot's record may not have caught up with this look.
+    fn leaves_room(&self, i: usize, b: &SeenBlock, p: &Percept) -> bool {
         let Some(gap) = self.min_gap_mm else {
             return true;
         };
@@ -326,7 +328,22 @@ impl Structure {
                 (0..self.slots.len())
                     .filter(|&k| on_level(k) && k != j && self.adjacent(j, k, spacing))
                     .filter_map(|k| self.filled[k])
-                    .all(|f| b.distance_xy(f.x_mm, f.y_mm) >= 2.0 * BLOCK_MM + MIN_ROOM_SLACK_MM)
+                    .map(|f| {
+                        p.blocks
+                            .iter()
+                            .filter(|o| {
+                                o.color == f.color
+                                    && o.level == level
+                                    && o.distance_xy(f.x_mm, f.y_mm) < BLOCK_MM / 2.0
+                            })
+                            .map(|o| (o.x_mm, o.y_mm))
+                            .min_by(|x, y| {
+                                let d = |q: &(f64, f64)| (q.0 - f.x_mm).hypot(q.1 - f.y_mm);
+                                d(x).total_cmp(&d(y))
+                            })
+                            .unwrap_or((f.x_mm, f.y_mm))
+                    })
+                    .all(|(x, y)| b.distance_xy(x, y) >= 2.0 * BLOCK_MM + MIN_ROOM_SLACK_MM)
             })
     }
 
@@ -459,7 +476,8 @@ impl Structure {
                 // A block newly in a bottom-row slot must keep its gaps too (checked only
                 // then: a neighbour seen a millimetre further later does not take it out).
                 let fits = fits
-                    && (before[i].is_some() || (self.within_gaps(i, b) && self.leaves_room(i, b)));
+                    && (before[i].is_some()
+                        || (self.within_gaps(i, b) && self.leaves_room(i, b, p)));
                 self.filled[i] = unmoved.or_else(|| {
                     fits.then_some(Filled {
                         x_mm: b.x_mm,
