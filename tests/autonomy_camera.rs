@@ -299,13 +299,13 @@ fn the_last_block_beside_the_base_is_found_leaning_aside_before_giving_up() {
 /// A move that runs into a block stops before the servos stall: on the way (the move stops
 /// and backs off the way it came), at the top of a descent that starts pressed (it lifts
 /// straight up first), or on the way down (it grasps or lets go where it touched). Stalled,
-/// the servos trip their overload alarm within a tenth of a second. Task 4's board 2 once
-/// ran into a block picking a relayed block up again; since relays stay within 240 mm of
-/// the base it no longer does. On board 11 the descent to a block relayed nearer the base
-/// touches 4 mm early (shoulder load 100 %) and the fingers close there.
+/// the servos trip their overload alarm within a tenth of a second. Task 4's boards 2 and 11
+/// once ran into blocks; since the arm pauses 80 mm above a block rather than 110 they take
+/// other courses. On task 3's board 38 the first descent to a place touches 24 mm early
+/// (shoulder load 100 %) and lets the block go there.
 #[test]
 fn a_move_that_runs_into_a_block_backs_off_before_a_servo_trips() {
-    let (o, log) = run_logged(TaskId::StackHigh, 11, 60.0);
+    let (o, log) = run_logged(TaskId::LineUp, 38, 30.0);
     assert!(
         log.iter()
             .any(|t| t.contains("on the way to the block") || t.contains("mm early")),
@@ -316,26 +316,27 @@ fn a_move_that_runs_into_a_block_backs_off_before_a_servo_trips() {
 }
 
 /// On task 5's board 14 a black block stands 100 mm from the base, where the arm at the
-/// look pose hides it, half under the bottom row's fifth slot. A block put down there lands
-/// off its place and is moved off; the black block, found once the slot is clear, is moved
-/// out of the way, and the row goes on to its sixth slot (at an earlier stop's course of
-/// this board, block after block was put down on it until the task gave up). The course
-/// that finds it may lean aside to look (it did before the arm settled faster at the end of
-/// a move) or see it once the block put down on it is gone. Through the exact calibration:
-/// with one made from the frames the board takes another course.
+/// look pose hides it, under the bottom row's last slot. A block put down there lands on it,
+/// off its place, and is moved off; the black block, found once the slot is clear, is moved
+/// out of the way, and the row is finished before the second level starts (at an earlier
+/// stop's course of this board, block after block was put down on it until the task gave
+/// up). Which slot it is under depends on where the row's blocks land: it was the fifth
+/// while the arm paused 110 mm above each block, and is the sixth since it pauses 80 mm
+/// above. Through the exact calibration: with one made from the frames the board takes
+/// another course.
 #[test]
 fn a_block_the_arm_hides_under_a_slot_is_found_and_cleared() {
     let (o, log) = run_logged_exact(TaskId::Pyramid, 14, 45.0);
     let off = log
         .iter()
-        .position(|t| t.contains("to slot 5 (level 1)"))
+        .position(|t| t.contains("to slot 6 (level 1)"))
         .and_then(|at| {
             log[at..]
                 .iter()
                 .position(|t| t.contains("off its place") || t.contains("off its target"))
                 .map(|k| at + k)
         })
-        .unwrap_or_else(|| panic!("the fifth slot's block should land off it: {log:#?}"));
+        .unwrap_or_else(|| panic!("the sixth slot's block should land off it: {log:#?}"));
     let cleared = log[off..]
         .iter()
         .position(|t| t.contains("move black out of the way"))
@@ -343,9 +344,9 @@ fn a_block_the_arm_hides_under_a_slot_is_found_and_cleared() {
         .unwrap_or_else(|| panic!("{log:#?}"));
     let filled = log[cleared..]
         .iter()
-        .position(|t| t.contains("to slot 5 (level 1)"))
+        .position(|t| t.contains("to slot 6 (level 1)"))
         .map(|k| cleared + k)
-        .unwrap_or_else(|| panic!("slot 5 filled after the black block: {log:#?}"));
+        .unwrap_or_else(|| panic!("slot 6 filled after the black block: {log:#?}"));
     assert!(
         log[filled..]
             .iter()
@@ -355,7 +356,7 @@ fn a_block_the_arm_hides_under_a_slot_is_found_and_cleared() {
     assert!(
         log[filled..]
             .iter()
-            .any(|t| t.contains("to slot 6 (level 1)")),
+            .any(|t| t.contains("to slot 7 (level 2)")),
         "{log:#?}"
     );
     // Not given up before the time allowed.

@@ -25,6 +25,10 @@ pub(super) const SETTLE_SPEED_RAD_S: f64 = 0.3;
 /// the 100 Hz control loop, so that a late tick or two is made up but a stall is not.
 pub(super) const MOTION_STEP_MAX_S: f64 = 0.015;
 
+/// How near its goal every joint must be for a leg that need not settle to end, radians
+/// (2 degrees: a few millimetres at the tip, well inside the clearances the paths keep).
+pub(super) const PASS_RAD: f64 = 0.035;
+
 /// Longest wait for the arm to settle after a motion, seconds.
 pub(super) const SETTLE_TIMEOUT_S: f64 = 1.5;
 

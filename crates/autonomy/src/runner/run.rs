@@ -18,8 +18,8 @@ use nalgebra::Vector3;
 use super::arm_model::ArmModel;
 use super::error::RunError;
 use super::limits::{
-    CLOSE_AFTER_S, CLOSE_ENOUGH, LEANING_LOOKS_DEG, MOTION_STEP_MAX_S, SETTLE_SPEED_RAD_S,
-    SETTLE_TIMEOUT_S, STILL_RAD_S,
+    CLOSE_AFTER_S, CLOSE_ENOUGH, LEANING_LOOKS_DEG, MOTION_STEP_MAX_S, PASS_RAD,
+    SETTLE_SPEED_RAD_S, SETTLE_TIMEOUT_S, STILL_RAD_S,
 };
 use super::phases::{Go, Look, Phase};
 use super::planning::MovePlanner;
@@ -61,6 +61,9 @@ pub(super) struct MotionStream {
     last_tick_s: f64,
     /// What the servos still read off at the end of the current leg.
     sag: SagFeedback,
+    /// The last leg may end passing its goal, as every leg before it does: nothing after it
+    /// needs the arm exactly there and still (see [`Run::start_passing_motions`]).
+    last_passes: bool,
 }
 
 impl MotionStream {
@@ -200,8 +203,19 @@ impl Run {
     /// Starts streaming `motions` now.
     pub fn start_motions(&mut self, now_s: f64, motions: Vec<Motion>) {
         self.motion.legs = motions;
+        self.motion.last_passes = false;
         self.motion.restart_at(now_s);
         self.motion.sag.reset();
+    }
+
+    /// Starts `motions` whose end needs the arm only near it, not settled on it: a lift or a
+    /// retreat the next move goes on from, or the way to where the camera looks from. Their
+    /// last leg ends, as the legs between waypoints do, once its time is up and every joint
+    /// is within [`PASS_RAD`] of the goal; waiting for a loaded servo to creep its last
+    /// degree and stop would cost a few tenths of a second a move.
+    pub fn start_passing_motions(&mut self, now_s: f64, motions: Vec<Motion>) {
+        self.start_motions(now_s, motions);
+        self.motion.last_passes = true;
     }
 
     /// The goal to send for `target`: past it by the sag the load model predicts, and by
@@ -232,7 +246,8 @@ impl Run {
             .heaviest_contact(&t.present_rad(), &loads, self.carrying())
     }
 
-    /// Streams the current motion; true once it has ended and the arm has settled there.
+    /// Streams the current motion; true once it has ended and the arm has settled there (or,
+    /// for a leg that may pass its goal, is near it).
     pub fn run_motion(
         &mut self,
         now_s: f64,
@@ -278,6 +293,17 @@ impl Run {
         let target = self.shaft_target(&target);
         let settle = self.arm.settle_rad;
         let moving = || Joint::ARM.iter().chain(std::iter::once(&Joint::Roll));
+        // A leg on to a waypoint, or one whose end needs no precision, goes on as soon as the
+        // arm is near its goal: the next leg starts from that goal, and the servos close what
+        // they lag by on the way.
+        let passes = self.motion.legs.len() > 1 || self.motion.last_passes;
+        let near = moving().all(|j| (present[j.index()] - target[j.index()]).abs() < PASS_RAD);
+        if passes && near {
+            self.motion.legs.remove(0);
+            self.motion.restart_at(now_s);
+            self.motion.sag.reset();
+            return Ok(self.motion.legs.is_empty());
+        }
         let arrived =
             moving().all(|j| (present[j.index()] - target[j.index()]).abs() < settle[j.index()]);
         let still = moving().all(|j| t.joints[j.index()].speed_rad_s.abs() < STILL_RAD_S);

@@ -2,7 +2,7 @@
 //! across other faces, plans at a wall, relays, blocks moved aside, and ways round.
 
 use super::geometry::block_name;
-use super::limits::{MOTION_STEP_MAX_S, SETTLE_SPEED_RAD_S, SETTLE_TIMEOUT_S};
+use super::limits::{MOTION_STEP_MAX_S, PASS_RAD, SETTLE_SPEED_RAD_S, SETTLE_TIMEOUT_S};
 use super::phases::{CheckGrasp, Go, Phase, Tick};
 use super::planning::{PLANS_PER_STEP, PlanBudget};
 use super::run::Plan;
@@ -123,6 +123,32 @@ fn a_motion_ends_only_once_the_arm_has_stopped_where_it_was_sent() {
             .run_motion(end_s + 0.03, &stopped, &mut out)
             .unwrap()
     );
+}
+
+#[test]
+fn a_motion_whose_end_needs_no_precision_ends_near_its_goal_still_moving() {
+    let (mut run, t, there, end_s) = turning_the_base();
+    let m = run.run.motion.current().unwrap().0.clone();
+    let base = Joint::Base.index();
+    let at = |off_rad: f64| {
+        let mut t = t.clone();
+        t.joints[base].position_rad = there[base] - off_rad;
+        t.joints[base].speed_rad_s = 0.2;
+        t
+    };
+    let mut out = TickOut::default();
+    // A settled end: a degree short and still catching up is not the end...
+    let near = at(PASS_RAD * 0.5);
+    assert!(!stream_until(&mut run, &near, 0.0, end_s + 0.02, &mut out).unwrap());
+    // ...a passing one (a lift, a retreat, the way to the look pose) goes on from there.
+    run.run.start_passing_motions(0.0, vec![m.clone()]);
+    assert!(stream_until(&mut run, &near, 0.0, end_s + 0.02, &mut out).unwrap());
+    // But not before its time is up, nor farther than the passing tolerance from its goal.
+    run.run.start_passing_motions(0.0, vec![m.clone()]);
+    assert!(!stream_until(&mut run, &near, 0.0, end_s - 0.02, &mut out).unwrap());
+    run.run.start_passing_motions(0.0, vec![m]);
+    let far = at(PASS_RAD * 1.5);
+    assert!(!stream_until(&mut run, &far, 0.0, end_s + 0.02, &mut out).unwrap());
 }
 
 #[test]
@@ -322,6 +348,8 @@ fn a_grasp_that_failed_is_tried_next_across_the_other_faces_and_the_third_failur
 #[test]
 fn fingers_that_pushed_the_arm_while_closing_take_the_block_higher_next_time() {
     use super::phases::Grasp;
+    // How far the wedged block pushes the elbow off where it was sent, radians.
+    const PUSHED_ELBOW_RAD: f64 = 0.04;
     let (mut run, mv) = red_block_to_move_aside();
     let grasp_above_mm =
         |run: &TaskRun| plan_of(run, &mv).unwrap().pick.at.tip_mm.z - mv.pick.centre_z_mm();
@@ -342,6 +370,7 @@ fn fingers_that_pushed_the_arm_while_closing_take_the_block_higher_next_time() {
             let mut t = telemetry_at_rest();
             if k < ticks {
                 t.joints[Joint::Elbow.index()].load_frac = 1.0;
+                t.joints[Joint::Elbow.index()].position_rad += PUSHED_ELBOW_RAD;
                 t.joints[Joint::Grip.index()].speed_rad_s = 0.5;
             }
             let mut out = TickOut::default();
@@ -362,8 +391,17 @@ fn fingers_that_pushed_the_arm_while_closing_take_the_block_higher_next_time() {
     push(&mut run, 0.5, 2);
     assert_eq!(run.state(), State::CheckGrasp, "not opened");
     assert_eq!(run.run.pushed_on_block, 0);
+    let elbow_at_rest = telemetry_at_rest().joints[Joint::Elbow.index()].position_rad;
     push(&mut run, 1.0, 3);
     assert_eq!(run.state(), State::Detect, "opened and looking again");
+    // The arm gives way: its goal is where the block pushed it to, so that its servos stop
+    // pressing (held where they were sent, they stall and trip while the fingers open).
+    let elbow_goal = run.run.last_goal[Joint::Elbow.index()];
+    assert!(
+        (elbow_goal - (elbow_at_rest + PUSHED_ELBOW_RAD)).abs() < 1e-9,
+        "elbow goal {elbow_goal} rad, pushed to {} rad",
+        elbow_at_rest + PUSHED_ELBOW_RAD
+    );
     assert!(
         (grasp_above_mm(&run) - 6.0).abs() < 1e-6,
         "{}",
@@ -375,7 +413,7 @@ fn fingers_that_pushed_the_arm_while_closing_take_the_block_higher_next_time() {
         "{}",
         grasp_above_mm(&run)
     );
-    // A grasp that fails otherwise does not raise it further; another block starts low.
+    // Another block (the count starts again when the plan moves on to one) is grasped low.
     run.run.pushed_on_block = 0;
     assert!(grasp_above_mm(&run).abs() < 1e-6);
 }

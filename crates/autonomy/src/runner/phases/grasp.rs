@@ -47,6 +47,13 @@ impl Grasp {
             0
         };
         if self.pushed_ticks >= PUSHED_TICKS {
+            // Give way: the arm's goal becomes where it has been pushed to, so that its
+            // servos stop pressing against the block (held there, they stall and trip their
+            // overload alarm while the fingers open), and it backs up from there.
+            let present = t.present_rad();
+            for j in Joint::ARM.iter().chain(std::iter::once(&Joint::Roll)) {
+                run.last_goal[j.index()] = present[j.index()];
+            }
             run.grip = Grip::Open;
             run.hold(out);
             run.pushed_on_block += 1;
@@ -55,7 +62,7 @@ impl Grasp {
                     "closing the fingers pushed the arm ({joint} load {:.0} %): opened them, look again",
                     load * 100.0
                 ),
-                self.stopped_short,
+                true,
             ));
         }
         run.hold(out);

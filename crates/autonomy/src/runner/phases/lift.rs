@@ -29,7 +29,7 @@ impl Lift {
         if run.motion.is_empty() {
             let plan = run.plan()?;
             let m = run.way_up(&plan.pick, self.stopped_short)?;
-            run.start_motions(tick.now_s, vec![m]);
+            run.start_passing_motions(tick.now_s, vec![m]);
         }
         Ok(run
             .run_motion(tick.now_s, tick.telemetry, out)?

@@ -173,7 +173,7 @@ impl Look {
             crate::clearance::Holding::Nothing,
             &|_| false,
         ));
-        run.start_motions(now, m);
+        run.start_passing_motions(now, m);
         self.started = true;
         Ok(())
     }

@@ -48,7 +48,7 @@ impl Retreat {
                     ms.push(joint_move(&top, &up, &run.arm.max_speed, scale));
                 }
             }
-            run.start_motions(now, ms);
+            run.start_passing_motions(now, ms);
         }
         if !run.run_motion(now, tick.telemetry, out)? {
             return Ok(None);

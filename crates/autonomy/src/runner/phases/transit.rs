@@ -28,7 +28,7 @@ pub(super) fn tick(
             Holding::Block(plan.held_in_tool_mm),
             &|b| is_same_block(b, &pick),
         );
-        run.start_motions(now, motions);
+        run.start_passing_motions(now, motions);
     }
     let g = &tick.telemetry.joints[Joint::Grip.index()];
     if g.load_frac.abs() < run.cfg.grasp.min_load * 0.5 && now - run.entered_s > 0.1 {
