@@ -1322,14 +1322,19 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn a_line_slot_moves_off_a_neighbour_or_between_two_that_landed_close() {
-        // Three slots of a line along y, 41 mm apart (3 mm gaps), filled in any order.
+    /// Three slots of a line along y at x 90 mm, 41 mm apart (3 mm gaps), for a red, a green
+    /// and a blue block, filled in any order.
+    fn red_green_blue_line() -> Structure {
         let colors = [BlockColour::Red, BlockColour::Green, BlockColour::Blue].map(Some);
-        let slots = line_along_y(&[-41.0, 0.0, 41.0], &colors);
-        let mut s = Structure::new(slots, 6.0);
+        let mut s = Structure::new(line_along_y(&[-41.0, 0.0, 41.0], &colors), 6.0);
         s.any_order = true;
         s.min_gap_mm = Some(3.0);
+        s
+    }
+
+    #[test]
+    fn a_line_slot_moves_off_a_neighbour_or_between_two_that_landed_close() {
+        let mut s = red_green_blue_line();
         // The blue one, put down last of the three in build order, landed 3 mm in: the
         // green one's place moves 3 mm off it.
         s.observe(&look(vec![seen(BlockColour::Blue, 90.0, 38.0, 1)]));
@@ -1346,13 +1351,9 @@ mod tests {
 
     #[test]
     fn a_line_block_that_leaves_its_last_neighbour_no_room_is_placed_again() {
-        // Three slots of a line along y, 41 mm apart (3 mm gaps): both ends down, 3 mm in
-        // from their places between them the middle one has 76 mm, a block and no gap.
-        let colors = [BlockColour::Red, BlockColour::Green, BlockColour::Blue].map(Some);
-        let slots = line_along_y(&[-41.0, 0.0, 41.0], &colors);
-        let mut s = Structure::new(slots, 6.0);
-        s.any_order = true;
-        s.min_gap_mm = Some(3.0);
+        // Both ends down, the blue one 6 mm in from its place: between them the middle one
+        // has 76 mm, a block and no gap.
+        let mut s = red_green_blue_line();
         s.observe(&look(vec![seen(BlockColour::Red, 90.0, -41.0, 1)]));
         assert_eq!(s.progress().0, 1);
         s.observe(&look(vec![
