@@ -116,3 +116,25 @@ fn a_vanished_port_stops_the_arm_and_it_reconnects_when_the_port_returns() {
         t.joints[2].position_rad
     );
 }
+
+#[test]
+fn the_arms_port_is_held_exclusively_while_open_and_a_second_opener_is_told_why() {
+    let cfg = ArmConfig::builtin();
+    let clock: SharedClock = Arc::new(WallClock::new());
+    let dir = tempfile::tempdir().unwrap();
+    let link = dir.path().join("bus");
+    let _srv = server(&cfg, clock, &link);
+    let path = link.to_string_lossy().into_owned();
+    let first = SerialTransport::open(&path, 1_000_000).unwrap();
+    // A second program on the same bus would garble the first one's packets.
+    let second = SerialTransport::open(&path, 1_000_000).unwrap_err();
+    let why = second.to_string();
+    assert!(
+        matches!(second, armlab::bus::TransportError::Busy { .. }),
+        "{why}"
+    );
+    assert!(why.contains("in use by another program"), "{why}");
+    // Closed, the port is free again.
+    drop(first);
+    SerialTransport::open(&path, 1_000_000).unwrap();
+}

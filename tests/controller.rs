@@ -359,3 +359,44 @@ fn home_and_grip_move_smoothly_and_halt_holds() {
         "halt holds"
     );
 }
+
+/// The torque state is the servos' own, read back over the bus: a servo that resets behind
+/// armlab's back (a power dip: it starts with its torque off) shows as limp within a few tenths
+/// of a second, and the arm stops rather than carrying on with one joint hanging.
+#[test]
+fn a_servo_that_goes_limp_by_itself_reads_torque_off_and_stops_the_arm() {
+    use armlab::sim::bus::{SimFaults, sim_bus_arm};
+    let cfg = ArmConfig::builtin();
+    let clock = ManualClock::new();
+    let world = Arc::new(Mutex::new(SimWorld::new(&cfg)));
+    let hw = sim_bus_arm(
+        &cfg,
+        world.clone(),
+        Arc::new(clock.clone()),
+        false,
+        &SimFaults::default(),
+    );
+    let mut ctl = Controller::new(hw, ControllerConfig::from_arm(&cfg), EstopHandle::new());
+    let tick = |ctl: &mut Controller<_>| {
+        clock.advance(TICK_S);
+        ctl.tick(clock.now_s(), [])
+    };
+    let mut t = tick(&mut ctl);
+    for _ in 0..5 {
+        t = tick(&mut ctl);
+    }
+    assert!(t.torque_on && t.estop.is_none());
+    assert!(t.joints.iter().all(|r| r.torque_on), "{:?}", t.joints);
+    let elbow = Joint::Elbow.index();
+    world.lock().unwrap().servos[elbow].torque_on = false;
+    let mut ticks = 0;
+    while t.estop.is_none() && ticks < 100 {
+        t = tick(&mut ctl);
+        ticks += 1;
+    }
+    // One servo is read back every tenth cycle, six in turn: within 60 cycles.
+    assert!(ticks <= 60, "noticed after {ticks} ticks");
+    assert!(!t.joints[elbow].torque_on);
+    let why = t.estop.unwrap();
+    assert!(why.contains("elbow") && why.contains("torque off"), "{why}");
+}

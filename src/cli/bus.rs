@@ -28,15 +28,11 @@ pub enum ProtocolArg {
     Both,
 }
 
-/// Arguments of `armlab scan`.
+/// Arguments of `armlab scan`. The bus is the one the console would drive: `--port` and
+/// `--baud` (before or after `scan`), else `port` and `baud` in the config file, else the
+/// built-in simulated arm.
 #[derive(Debug, clap::Args)]
 pub struct ScanArgs {
-    /// Serial port (for example /dev/ttyUSB0); without it the built-in simulated arm is scanned.
-    #[arg(long)]
-    pub port: Option<String>,
-    /// Baud rate.
-    #[arg(long, default_value_t = 1_000_000)]
-    pub baud: u32,
     /// Protocols to try.
     #[arg(long, value_enum, default_value_t = ProtocolArg::Both)]
     pub protocol: ProtocolArg,
@@ -46,9 +42,9 @@ pub struct ScanArgs {
     /// Last ID to try (at most 252).
     #[arg(long, default_value_t = 252)]
     pub to: u8,
-    /// How long to wait for each answer, milliseconds.
-    #[arg(long, default_value_t = 25)]
-    pub timeout_ms: u64,
+    /// How long to wait for each answer, milliseconds (default: the console's --timeout-ms).
+    #[arg(long)]
+    pub timeout_ms: Option<u64>,
     /// The adapter echoes what it sends.
     #[arg(long)]
     pub skip_echo: bool,
@@ -57,15 +53,59 @@ pub struct ScanArgs {
     pub json: bool,
 }
 
+/// The bus a scan runs on, from the flags and the config file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ScanBus {
+    /// The serial port, or None for the built-in simulated arm.
+    pub port: Option<String>,
+    /// Baud rate.
+    pub baud: u32,
+    /// How long to wait for each answer, milliseconds.
+    pub timeout_ms: u64,
+    /// The adapter echoes what it sends.
+    pub skip_echo: bool,
+}
+
+/// What the command line says for the bus outside the subcommand's own flags.
+#[derive(Debug, Clone, Default)]
+pub struct GlobalBusFlags {
+    /// `--port`.
+    pub port: Option<String>,
+    /// `--baud`.
+    pub baud: Option<u32>,
+    /// `--timeout-ms` before the subcommand.
+    pub timeout_ms: u64,
+    /// `--skip-echo` before the subcommand.
+    pub skip_echo: bool,
+}
+
+impl ScanBus {
+    /// The scan's bus: the flags, then the config file's `port` and `baud`, then the
+    /// simulated arm at 1000000 baud.
+    pub fn resolve(
+        global: &GlobalBusFlags,
+        a: &ScanArgs,
+        config_port: Option<&str>,
+        config_baud: Option<u32>,
+    ) -> ScanBus {
+        ScanBus {
+            port: global
+                .port
+                .clone()
+                .or_else(|| config_port.map(str::to_string)),
+            baud: global.baud.or(config_baud).unwrap_or(1_000_000),
+            timeout_ms: a.timeout_ms.unwrap_or(global.timeout_ms),
+            skip_echo: a.skip_echo || global.skip_echo,
+        }
+    }
+}
+
 /// Arguments of `armlab sim-bus`.
 #[derive(Debug, clap::Args)]
 pub struct SimBusArgs {
     /// Where to put the symlink to the pseudo-terminal (for example /tmp/armlab-bus).
     #[arg(long)]
     pub link: PathBuf,
-    /// Baud rate whose wire timing the replies keep.
-    #[arg(long, default_value_t = 1_000_000)]
-    pub baud: u32,
     /// Faults to inject.
     #[command(flatten)]
     pub faults: FaultArgs,
@@ -123,22 +163,26 @@ fn scan_on<T: Transport>(bus: &mut Bus<T>, a: &ScanArgs) -> Result<Vec<Found>, B
     Ok(found)
 }
 
-/// `armlab scan`: what answers on the bus (ID, model, firmware, protocol).
-pub fn scan(arm: &ArmConfig, a: &ScanArgs) -> Result<ExitCode, CliError> {
+/// `armlab scan`: what answers on the bus `on` (ID, model, firmware, protocol).
+pub fn scan(arm: &ArmConfig, a: &ScanArgs, on: &ScanBus) -> Result<ExitCode, CliError> {
     let config = BusConfig {
-        timeout: Duration::from_millis(a.timeout_ms.max(1)),
+        timeout: Duration::from_millis(on.timeout_ms.max(1)),
         retries: 0,
-        skip_echo: a.skip_echo,
+        skip_echo: on.skip_echo,
     };
-    let found = match &a.port {
+    let found = match &on.port {
         Some(port) => {
-            let t = SerialTransport::open(port, a.baud).map_err(BusCommandError::from)?;
+            eprintln!("scanning {port} at {} baud", on.baud);
+            let t = SerialTransport::open(port, on.baud).map_err(BusCommandError::from)?;
             scan_on(&mut Bus::new(t, config), a)?
         }
         None => {
+            eprintln!(
+                "scanning the built-in simulated arm (no --port given, and no port in the config file)"
+            );
             let clock: SharedClock = Arc::new(WallClock::new());
             let world = Arc::new(Mutex::new(SimWorld::new(arm)));
-            let link = SimLink::new(ServoLine::new(arm, world, clock), a.baud, true);
+            let link = SimLink::new(ServoLine::new(arm, world, clock), on.baud, true);
             scan_on(&mut Bus::new(link, config), a)?
         }
     };
@@ -196,6 +240,7 @@ fn print_found(found: &[Found], json: bool) -> std::io::Result<()> {
 pub fn sim_bus(
     arm: &ArmConfig,
     servos: Option<crate::sim::config::ServoProfile>,
+    baud: u32,
     a: &SimBusArgs,
 ) -> Result<ExitCode, CliError> {
     let faults = a.faults.to_faults()?;
@@ -209,13 +254,13 @@ pub fn sim_bus(
         crate::sim::spawn_stepper(world.clone(), clock.clone(), Duration::from_millis(2));
     let mut line = ServoLine::new(arm, world, clock);
     line.inject(&faults);
-    let server = serve_pty(line, &a.link, a.baud).map_err(BusCommandError::from)?;
+    let server = serve_pty(line, &a.link, baud).map_err(BusCommandError::from)?;
     println!(
         "serving the simulated arm's six {} servos on {} -> {} at {} baud (IDs {}); Ctrl-C stops",
         sim.servos.profile,
         server.link.display(),
         server.device,
-        a.baud,
+        baud,
         arm.joints
             .iter()
             .map(|j| format!("{} {} {}", j.id, j.servo, j.name))

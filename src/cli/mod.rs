@@ -27,11 +27,12 @@ pub struct Cli {
     /// Console theme: dark (default), light, high-contrast, or a file in ~/.config/armlab/themes/.
     #[arg(long)]
     pub theme: Option<String>,
-    /// Drive a real arm on this serial port (for example /dev/ttyUSB0) instead of the simulator.
-    #[arg(long)]
+    /// Drive a real arm on this serial port (for example /dev/ttyUSB0) instead of the simulator
+    /// (the console and `scan`; default: `port` in the config file).
+    #[arg(long, global = true)]
     pub port: Option<String>,
-    /// Baud rate of the bus (default 1000000).
-    #[arg(long)]
+    /// Baud rate of the bus (default: `baud` in the config file, else 1000000).
+    #[arg(long, global = true)]
     pub baud: Option<u32>,
     /// Camera: sim (the default on the simulator), none, files:RGB.png,DEPTH.png, dir:PATH,
     /// v4l2:/dev/video0 or openni2:0.
@@ -127,6 +128,17 @@ pub enum CliError {
     Usage(String),
 }
 
+/// The name of a command that runs on the simulator only (it refuses `--port`).
+fn simulator_only(c: &Command) -> Option<&'static str> {
+    match c {
+        Command::Task(_) => Some("task"),
+        Command::Repeat(_) => Some("repeat"),
+        Command::Accuracy(_) => Some("accuracy"),
+        Command::SimBus(_) => Some("sim-bus"),
+        _ => None,
+    }
+}
+
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
     let dir = cli.calibration.clone().unwrap_or_else(calibration_dir);
@@ -134,6 +146,20 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         return detect::run(&dir, a);
     }
     let arm = ArmConfig::load_from_dir(&dir)?;
+    if let (Some(port), Some(name)) = (&cli.port, cli.command.as_ref().and_then(simulator_only)) {
+        return Err(CliError::Usage(if name == "sim-bus" {
+            format!(
+                "armlab sim-bus serves the simulated arm on a pseudo-terminal (--link); \
+                 --port {port} names a real arm's port: leave it out"
+            )
+        } else {
+            format!(
+                "armlab {name} runs on the simulator only, so --port {port} is refused. On the \
+                 real arm the console runs tasks (Tasks screen), replays taught paths (Teach \
+                 screen) and jogs: armlab --port {port}"
+            )
+        }));
+    }
     match cli.command {
         None => {
             let faults = cli.faults.to_faults()?;
@@ -168,8 +194,20 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Some(Command::Task(a)) => task::run(&arm, &dir, cli.servos, &a),
         Some(Command::Repeat(a)) => repeat::run(&arm, &dir, cli.servos, &a),
         Some(Command::Accuracy(a)) => accuracy::run(&arm, &dir, cli.servos, &a),
-        Some(Command::Scan(a)) => bus::scan(&arm, &a),
-        Some(Command::SimBus(a)) => bus::sim_bus(&arm, cli.servos, &a),
+        Some(Command::Scan(a)) => {
+            let user = UserConfig::load_default()?;
+            let global = bus::GlobalBusFlags {
+                port: cli.port,
+                baud: cli.baud,
+                timeout_ms: cli.timeout_ms,
+                skip_echo: cli.skip_echo,
+            };
+            let on = bus::ScanBus::resolve(&global, &a, user.port.as_deref(), user.baud);
+            bus::scan(&arm, &a, &on)
+        }
+        Some(Command::SimBus(a)) => {
+            bus::sim_bus(&arm, cli.servos, cli.baud.unwrap_or(1_000_000), &a)
+        }
         Some(Command::Sim(a)) => sim::run(&arm, &dir, &a),
         Some(Command::Detect(a)) => detect::run(&dir, &a),
     }

@@ -2,7 +2,9 @@
 //! on connect (return delay 0, angle limits, torque limit), then every tick: one bulk read
 //! for the MX-28s, one read per AX-12A (Protocol 1.0 has no sync read), one sync read for the
 //! XL-320s, and one sync write per protocol for goals and speeds. A servo that fails a read
-//! comes back stale with its last good values; a port that vanishes is reopened.
+//! comes back stale with its last good values; a port that vanishes is reopened. The torque
+//! state is the servos' own: read on connect, after every switch, and one servo in turn every
+//! tenth cycle.
 
 use super::hardware::{Alarms, ArmHardware, JointGoal, JointReading, LinkStats};
 use armlab_core::config::ArmConfig;
@@ -48,7 +50,26 @@ pub enum BusArmError {
     /// Reopening the port failed.
     #[error("reconnecting failed: {0}")]
     Reconnect(TransportError),
+    /// A servo's torque reads back other than it was just switched.
+    #[error(
+        "the {joint} servo (ID {id}) reads torque {} after it was switched {}: check its power and cable",
+        if *wanted { "off" } else { "on" },
+        if *wanted { "on" } else { "off" }
+    )]
+    TorqueNotSwitched {
+        /// Joint.
+        joint: Joint,
+        /// Bus ID.
+        id: u8,
+        /// The state it was switched to.
+        wanted: bool,
+    },
 }
+
+/// Every this many read cycles one servo's torque enable is read back, in turn: a servo that
+/// switched its torque off by itself (an alarm's shutdown, a reset after a power dip) shows
+/// within a few tenths of a second, at one small read every tenth cycle.
+const TORQUE_READ_EVERY_CYCLES: u64 = 10;
 
 /// Opens the transport again after it vanished.
 pub type Reopen<T> = Box<dyn FnMut() -> Result<T, TransportError> + Send>;
@@ -65,6 +86,8 @@ pub struct BusArm<T: Transport> {
     reconnects: u64,
     window: (Instant, u64, u64),
     rates: (f64, f64),
+    /// Read cycles so far: which one reads a servo's torque enable back.
+    cycles: u64,
 }
 
 impl<T: Transport> std::fmt::Debug for BusArm<T> {
@@ -95,7 +118,19 @@ impl<T: Transport> BusArm<T> {
             reconnects: 0,
             window: (Instant::now(), 0, 0),
             rates: (0.0, 0.0),
+            cycles: 0,
         }
+    }
+
+    /// Reads `j`'s torque enable from its servo.
+    fn read_torque(&mut self, j: Joint) -> Result<bool, BusError> {
+        let c = self.arm.joint(j);
+        let (proto, id) = (c.servo.spec().protocol, c.id);
+        let Some(r) = ControlTable::of(c.servo).get(Reg::TorqueEnable) else {
+            return Ok(self.last[j.index()].torque_on);
+        };
+        let reply = self.bus.read(proto, id, r.address, 1)?;
+        Ok(reply.data.first().is_some_and(|&v| v != 0))
     }
 
     /// The driver.
@@ -157,6 +192,11 @@ impl<T: Transport> BusArm<T> {
                         .write(proto, c.id, r.address, &bytes[..usize::from(r.size)])?;
                 }
             }
+        }
+        // What the servos say, not what armlab last asked for: a servo powered up on its own
+        // (or left on by another program) may hold torque already.
+        for j in Joint::ALL {
+            self.last[j.index()].torque_on = self.read_torque(j)?;
         }
         self.set_up = true;
         Ok(())
@@ -276,6 +316,17 @@ impl<T: Transport> BusArm<T> {
                 port: self.bus.transport().describe(),
             });
         }
+        self.cycles += 1;
+        if self.cycles % TORQUE_READ_EVERY_CYCLES == 0 {
+            let turn = (self.cycles / TORQUE_READ_EVERY_CYCLES) as usize % JOINT_COUNT;
+            let j = Joint::ALL[turn];
+            match self.read_torque(j) {
+                Ok(on) => out[j.index()].torque_on = on,
+                Err(e) if e.is_link_down() => return Err(e.into()),
+                // A missed reply keeps what was known; the next turn reads it again.
+                Err(_) => {}
+            }
+        }
         self.last = out;
         Ok(out)
     }
@@ -348,8 +399,26 @@ impl<T: Transport> ArmHardware for BusArm<T> {
                 self.bus.sync_write(proto, 24, 1, entries)?;
             }
         }
-        for r in &mut self.last {
-            r.torque_on = enabled;
+        // Read back: a servo that missed the sync write (it has no reply) is written again on
+        // its own, and one that still reads otherwise is an error, not an assumption.
+        for j in Joint::ALL {
+            let mut on = self.read_torque(j)?;
+            if on != enabled {
+                let c = self.arm.joint(j);
+                if let Some(r) = ControlTable::of(c.servo).get(Reg::TorqueEnable) {
+                    let (proto, id) = (c.servo.spec().protocol, c.id);
+                    self.bus.write(proto, id, r.address, &[u8::from(enabled)])?;
+                }
+                on = self.read_torque(j)?;
+            }
+            self.last[j.index()].torque_on = on;
+            if on != enabled {
+                return Err(BusArmError::TorqueNotSwitched {
+                    joint: j,
+                    id: self.id(j),
+                    wanted: enabled,
+                });
+            }
         }
         Ok(())
     }

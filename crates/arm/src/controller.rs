@@ -67,6 +67,10 @@ pub struct Controller<H: ArmHardware> {
     connected: bool,
     link_error: Option<String>,
     alarms_seen: [u8; JOINT_COUNT],
+    /// Joints whose servo read torque off while it should be on, as last checked.
+    limp_seen: [bool; JOINT_COUNT],
+    /// The tick the torque was last switched in.
+    torque_switched_tick: Option<u64>,
     /// Consecutive ticks each joint's read failed.
     stale_ticks: [u32; JOINT_COUNT],
     tick: u64,
@@ -94,6 +98,8 @@ impl<H: ArmHardware> Controller<H> {
             connected: false,
             link_error: None,
             alarms_seen: [0; JOINT_COUNT],
+            limp_seen: [false; JOINT_COUNT],
+            torque_switched_tick: None,
             stale_ticks: [0; JOINT_COUNT],
             tick: 0,
             clamped_total: 0,
@@ -174,6 +180,7 @@ impl<H: ArmHardware> Controller<H> {
 
         self.check_alarms();
         self.check_stale();
+        self.check_torque();
         let estop_now = estop_now || self.estop.is_engaged();
         if estop_now && !self.estop_handled {
             self.hold_here();
@@ -225,6 +232,7 @@ impl<H: ArmHardware> Controller<H> {
         self.connected = true;
         self.target_rad = self.present_rad();
         self.goal_rad = self.target_rad;
+        self.torque_switched_tick = Some(self.tick);
         match self.hw.set_torque(true) {
             Ok(()) => self.torque_on = true,
             Err(e) => self.events.push(ArmEvent::Refused {
@@ -266,6 +274,27 @@ impl<H: ArmHardware> Controller<H> {
                     }
                 }
             }
+        }
+    }
+
+    /// A servo that reads its torque off while the arm holds with torque on has let its joint
+    /// go limp by itself (an alarm's shutdown, or a reset after a power dip: servos start with
+    /// their torque off): stop the arm, once per such change.
+    fn check_torque(&mut self) {
+        // This tick's readings were taken before a switch made in it (connecting switches
+        // the torque on): the next tick's tell.
+        if self.torque_switched_tick == Some(self.tick) {
+            return;
+        }
+        for j in Joint::ALL {
+            let r = &self.readings[j.index()];
+            let limp = self.torque_on && r.fresh && !r.torque_on;
+            if limp && !self.limp_seen[j.index()] {
+                self.estop.engage(format!(
+                    "the {j} servo reads its torque off though it was switched on (a servo starts limp after a power dip): check the supply, clear the E-stop and switch the torque on again"
+                ));
+            }
+            self.limp_seen[j.index()] = limp;
         }
     }
 
@@ -398,6 +427,7 @@ impl<H: ArmHardware> Controller<H> {
     }
 
     fn set_torque(&mut self, on: bool) {
+        self.torque_switched_tick = Some(self.tick);
         match self.hw.set_torque(on) {
             Ok(()) => {
                 self.torque_on = on;

@@ -14,17 +14,32 @@ pub struct SerialTransport {
 }
 
 impl SerialTransport {
-    /// Opens `path` at `baud`, 8N1, non-exclusively (a pseudo-terminal peer may share it).
+    /// Opens `path` at `baud`, 8N1, exclusively: a second program on the arm's bus would
+    /// garble its packets (and move the arm behind its back), so a port another program holds
+    /// this way is refused, and while armlab holds it nobody else may open it (TIOCEXCL, and
+    /// an exclusive `flock` that binds root too).
     pub fn open(path: &str, baud: u32) -> Result<Self, TransportError> {
-        let open_err = |source| TransportError::Open {
-            path: path.to_string(),
-            source,
+        let open_err = |source: serialport::Error| {
+            // Held by another opener: the flock fails ("exclusive lock"), or for a program
+            // that is not root the TIOCEXCL of the holder does (EBUSY).
+            let said = source.description.to_lowercase();
+            let busy = matches!(
+                source.kind(),
+                serialport::ErrorKind::Io(std::io::ErrorKind::ResourceBusy)
+            ) || said.contains("busy")
+                || said.contains("exclusive lock");
+            let path = path.to_string();
+            if busy {
+                TransportError::Busy { path, source }
+            } else {
+                TransportError::Open { path, source }
+            }
         };
         let mut port = serialport::new(path, baud)
             .timeout(Duration::from_millis(10))
             .open_native()
             .map_err(open_err)?;
-        port.set_exclusive(false).map_err(open_err)?;
+        port.set_exclusive(true).map_err(open_err)?;
         Ok(SerialTransport {
             port,
             path: path.to_string(),

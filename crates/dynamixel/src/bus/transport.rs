@@ -18,6 +18,17 @@ pub enum TransportError {
         /// What the OS said.
         source: serialport::Error,
     },
+    /// Another program (or another armlab) has the port open: two programs on one bus
+    /// garble each other's packets, so the port is opened exclusively.
+    #[error(
+        "\"{path}\" is in use by another program (another armlab, the ROBOTIS SDK or Dynamixel Wizard, a serial terminal): close it, then try again ({source})"
+    )]
+    Busy {
+        /// Port path.
+        path: String,
+        /// What the OS said.
+        source: serialport::Error,
+    },
     /// Reading or writing failed: the port vanished or broke.
     #[error("\"{path}\" failed: {source}. Is the USB adapter still plugged in?")]
     Io {
