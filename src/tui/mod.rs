@@ -39,6 +39,7 @@ pub mod teach_replay;
 #[cfg(test)]
 mod test_feeds;
 pub mod theme;
+pub mod theme_contrast;
 pub mod view;
 pub mod vision_screen;
 pub mod vision_setup;

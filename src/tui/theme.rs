@@ -128,6 +128,10 @@ theme_styles! {
 #[serde(deny_unknown_fields)]
 struct ThemeFile {
     name: String,
+    /// The colour the theme paints behind everything, so that it does not depend on the
+    /// terminal's own (light or dark); none leaves the terminal's.
+    #[serde(default)]
+    background: Option<String>,
     styles: StyleSpecs,
 }
 
@@ -138,6 +142,8 @@ pub struct Theme {
     pub name: String,
     /// The styles, by what they are for.
     pub styles: Styles,
+    /// The colour painted behind everything, if the theme paints its own.
+    pub background: Option<Color>,
 }
 
 fn parse_color(s: &str, path: &Path, key: &str) -> Result<Color, ConfigError> {
@@ -164,9 +170,14 @@ impl Theme {
     }
 
     fn from_file(file: ThemeFile, path: &Path) -> Result<Self, ConfigError> {
+        let background = match &file.background {
+            Some(c) => Some(parse_color(c, path, "background")?),
+            None => None,
+        };
         Ok(Theme {
             name: file.name,
             styles: file.styles.resolve(path)?,
+            background,
         })
     }
 
@@ -219,6 +230,14 @@ impl Theme {
             names.extend(extra);
         }
         names
+    }
+
+    /// What the whole screen is painted with first: the theme's background, if it has one.
+    pub fn base(&self) -> Style {
+        match self.background {
+            Some(bg) => Style::default().bg(bg),
+            None => Style::default(),
+        }
     }
 
     /// Body text.

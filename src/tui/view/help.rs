@@ -65,6 +65,10 @@ pub fn draw(frame: &mut Frame<'_>, area: Rect, dc: &DrawCtx<'_>) {
         .areas(v);
     frame.render_widget(Clear, popup);
     frame.render_widget(
+        ratatui::widgets::Block::default().style(dc.theme.base()),
+        popup,
+    );
+    frame.render_widget(
         Paragraph::new(lines).block(
             Block::default()
                 .borders(Borders::ALL)

@@ -26,6 +26,12 @@ use ratatui::layout::{Constraint, Layout};
 pub fn draw(frame: &mut Frame<'_>, app: &App) {
     let dc = DrawCtx::of(app);
     let area = frame.area();
+    // The theme's own background first, under everything: its styles are chosen to contrast
+    // with it, not with whatever the terminal's is.
+    frame.render_widget(
+        ratatui::widgets::Block::default().style(dc.theme.base()),
+        area,
+    );
     let [tabs, rest] = Layout::vertical([Constraint::Length(1), Constraint::Min(0)]).areas(area);
     status::tabs(frame, tabs, &dc);
     match app.screen() {

@@ -387,6 +387,10 @@ fn draw_prompt(frame: &mut Frame<'_>, body: Rect, t: &TeachScreen, dc: &DrawCtx<
         .areas(v);
     frame.render_widget(Clear, popup);
     frame.render_widget(
+        ratatui::widgets::Block::default().style(dc.theme.base()),
+        popup,
+    );
+    frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
             .block(dc.panel(title.into(), true)),
