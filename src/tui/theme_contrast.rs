@@ -4,6 +4,7 @@
 //! is drawn on the theme's painted background, or, when the theme paints none, on whatever the
 //! terminal's is, light or dark.
 
+use super::preview_spec::color_rgb;
 use super::theme::Theme;
 use ratatui::style::{Color, Style};
 
@@ -24,61 +25,13 @@ pub const TERMINAL_BACKGROUNDS: [[u8; 3]; 4] = [
 ];
 
 /// The colour xterm draws for `c` by default (its 16 colours, the 256-colour cube and greys,
-/// or the colour itself); None for the terminal's own default (`Reset`).
+/// or the colour itself), as the camera pictures draw theme colours; None for the terminal's
+/// own default (`Reset`).
 pub fn xterm_rgb(c: Color) -> Option<[u8; 3]> {
-    const ANSI: [[u8; 3]; 16] = [
-        [0, 0, 0],
-        [205, 0, 0],
-        [0, 205, 0],
-        [205, 205, 0],
-        [0, 0, 238],
-        [205, 0, 205],
-        [0, 205, 205],
-        [229, 229, 229],
-        [127, 127, 127],
-        [255, 0, 0],
-        [0, 255, 0],
-        [255, 255, 0],
-        [92, 92, 255],
-        [255, 0, 255],
-        [0, 255, 255],
-        [255, 255, 255],
-    ];
-    let indexed = |i: u8| -> [u8; 3] {
-        match i {
-            0..=15 => ANSI[usize::from(i)],
-            16..=231 => {
-                let k = i - 16;
-                let level = |v: u8| if v == 0 { 0 } else { 55 + 40 * v };
-                [level(k / 36), level(k / 6 % 6), level(k % 6)]
-            }
-            _ => {
-                let g = 8 + 10 * (i - 232);
-                [g, g, g]
-            }
-        }
-    };
-    Some(match c {
-        Color::Reset => return None,
-        Color::Black => ANSI[0],
-        Color::Red => ANSI[1],
-        Color::Green => ANSI[2],
-        Color::Yellow => ANSI[3],
-        Color::Blue => ANSI[4],
-        Color::Magenta => ANSI[5],
-        Color::Cyan => ANSI[6],
-        Color::Gray => ANSI[7],
-        Color::DarkGray => ANSI[8],
-        Color::LightRed => ANSI[9],
-        Color::LightGreen => ANSI[10],
-        Color::LightYellow => ANSI[11],
-        Color::LightBlue => ANSI[12],
-        Color::LightMagenta => ANSI[13],
-        Color::LightCyan => ANSI[14],
-        Color::White => ANSI[15],
-        Color::Rgb(r, g, b) => [r, g, b],
-        Color::Indexed(i) => indexed(i),
-    })
+    match c {
+        Color::Reset => None,
+        c => Some(color_rgb(Some(c), [0, 0, 0])),
+    }
 }
 
 /// WCAG 2 relative luminance of an sRGB colour.
